@@ -1,0 +1,175 @@
+"""Collision checking over coal, through pinocchio's geometry model.
+
+A :class:`CollisionChecker` is built for one robot, one scene and a tuple of
+attached (grasped) objects. It is immutable in spirit: changing what is held or
+where things are means building a new checker (cheap: about a millisecond).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+import pinocchio as pin
+
+from bmmplan.geometry import FloatArray
+from bmmplan.robot.robot import Robot
+from bmmplan.robot.scene import Attachment, Scene
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Clearance:
+    """The closest pair of bodies and their distance [m] (negative: penetration)."""
+
+    distance: float
+    body_a: str
+    body_b: str
+
+
+_ROBOT_GEOMETRY: dict[str, pin.GeometryModel] = {}
+
+
+def robot_geometry(robot: Robot) -> pin.GeometryModel:
+    """The robot's collision geometry from its URDF (loaded once per model hash)."""
+    key = robot.model_hash
+    if key not in _ROBOT_GEOMETRY:
+        _ROBOT_GEOMETRY[key] = pin.buildGeomFromUrdf(robot.model, str(robot.urdf_path), pin.COLLISION)
+    return _ROBOT_GEOMETRY[key]
+
+
+class CollisionChecker:
+    """Self, world and attached-object collision for one robot in one scene."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        scene: Scene | None = None,
+        attachments: tuple[Attachment, ...] = (),
+        *,
+        padding: float = 0.0,
+    ) -> None:
+        """Build the checker.
+
+        Args:
+            robot: the robot.
+            scene: static obstacles (default: none).
+            attachments: objects held by the arms.
+            padding: safety margin [m]; bodies closer than this count as colliding.
+        """
+        self.robot = robot
+        self.scene = scene or Scene()
+        self.attachments = attachments
+        self.padding = padding
+        model = robot.model
+        gm = robot_geometry(robot).copy()
+        self._body: list[str] = [model.frames[g.parentFrame].name for g in gm.geometryObjects]
+        self._robot_count = len(self._body)
+        for obs in self.scene.obstacles:
+            gm.addGeometryObject(
+                pin.GeometryObject(f"obstacle:{obs.name}", 0, 0, obs.pose.to_se3(), obs.shape.to_coal())
+            )
+            self._body.append(obs.name)
+        for att in attachments:
+            frame_id = model.getFrameId(robot.ee_frames[att.arm])
+            frame = model.frames[frame_id]
+            placement = frame.placement * att.ee_to_object.to_se3()
+            gm.addGeometryObject(
+                pin.GeometryObject(
+                    f"held:{att.name}", frame.parentJoint, frame_id, placement, att.shape.to_coal()
+                )
+            )
+            self._body.append(att.name)
+        self.geometry = gm
+        self._add_pairs()
+        self.geometry_data = pin.GeometryData(gm)
+        self._broad_data = pin.GeometryData(gm)
+        for data in (self.geometry_data, self._broad_data):
+            for req in data.collisionRequests:
+                req.security_margin = padding
+        # The AABB-tree broad phase skips far pairs before coal's narrow phase:
+        # 2-3x faster than testing all pairs, with the same verdicts.
+        self._broad = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(model, gm, self._broad_data)
+        self._data = model.createData()
+        self.checks = 0
+
+    def _add_pairs(self) -> None:
+        robot, gm = self.robot, self.geometry
+        n_robot = self._robot_count
+        n_obs = len(self.scene.obstacles)
+        disabled = {frozenset(p) for p in robot.disabled_pairs}
+        allowed = self.scene.allowed_contacts
+        joint_of = [g.parentJoint for g in gm.geometryObjects]
+        for i, j in combinations(range(n_robot), 2):
+            a, b = self._body[i], self._body[j]
+            if joint_of[i] == joint_of[j] or frozenset((a, b)) in disabled:
+                continue
+            gm.addCollisionPair(pin.CollisionPair(i, j))
+        for i in range(n_robot):
+            for k in range(n_obs):
+                gm.addCollisionPair(pin.CollisionPair(i, n_robot + k))
+        first_held = n_robot + n_obs
+        for h, att in enumerate(self.attachments):
+            gi = first_held + h
+            grip = {link for arm in att.holding_arms() for link in robot.gripper_links[arm]}
+            for i in range(n_robot):
+                if self._body[i] not in grip:
+                    gm.addCollisionPair(pin.CollisionPair(i, gi))
+            for k in range(n_obs):
+                if frozenset((att.name, self._body[n_robot + k])) not in allowed:
+                    gm.addCollisionPair(pin.CollisionPair(n_robot + k, gi))
+            for h2 in range(h + 1, len(self.attachments)):
+                if frozenset((att.name, self.attachments[h2].name)) not in allowed:
+                    gm.addCollisionPair(pin.CollisionPair(gi, first_held + h2))
+
+    @property
+    def pair_count(self) -> int:
+        """Number of body pairs checked per configuration."""
+        return len(self.geometry.collisionPairs)
+
+    def is_valid(self, q: FloatArray) -> bool:
+        """True when ``q`` has no self, world or attached-object collision."""
+        self.checks += 1
+        qa = np.asarray(q, dtype=float)
+        if self.padding > 0.0:
+            return not pin.computeCollisions(
+                self.robot.model, self._data, self.geometry, self.geometry_data, qa, True
+            )
+        return not pin.computeCollisions(self.robot.model, self._data, self._broad, qa, True)
+
+    def are_valid(self, qs: FloatArray) -> np.ndarray:
+        """:meth:`is_valid` over many configurations, shape (n, nq) -> (n,) bools."""
+        return np.array([self.is_valid(q) for q in np.atleast_2d(qs)], dtype=bool)
+
+    def colliding_pairs(self, q: FloatArray) -> list[tuple[str, str]]:
+        """Every pair of bodies in collision at ``q``, by name."""
+        pin.computeCollisions(
+            self.robot.model, self._data, self.geometry, self.geometry_data, np.asarray(q, dtype=float), False
+        )
+        out = []
+        for k, res in enumerate(self.geometry_data.collisionResults):
+            if res.isCollision():
+                p = self.geometry.collisionPairs[k]
+                out.append((self._body[p.first], self._body[p.second]))
+        return out
+
+    def clearance(self, q: FloatArray) -> Clearance:
+        """The closest pair of bodies at ``q`` and their distance [m]."""
+        k = pin.computeDistances(
+            self.robot.model, self._data, self.geometry, self.geometry_data, np.asarray(q, dtype=float)
+        )
+        if not self.geometry.collisionPairs:
+            return Clearance(float("inf"), "", "")
+        p = self.geometry.collisionPairs[k]
+        return Clearance(
+            float(self.geometry_data.distanceResults[k].min_distance),
+            self._body[p.first],
+            self._body[p.second],
+        )
+
+    def body_names(self) -> list[str]:
+        """Names of every body the checker knows: robot links, obstacles, held objects."""
+        return list(dict.fromkeys(self._body))

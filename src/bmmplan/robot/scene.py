@@ -1,0 +1,132 @@
+"""Shapes, obstacles and scenes: the world the robot moves in."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import coal
+import numpy as np
+
+from bmmplan.errors import BmmplanError
+from bmmplan.geometry import Pose
+from bmmplan.robot.agents import Agent
+
+
+@dataclass(frozen=True)
+class Box:
+    """A box with full side lengths (x, y, z) [m], centred on its frame."""
+
+    size: tuple[float, float, float]
+
+    def to_coal(self) -> coal.CollisionGeometry:
+        return coal.Box(*self.size)
+
+    @property
+    def bounding_radius(self) -> float:
+        return 0.5 * float(np.linalg.norm(self.size))
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """A cylinder along its frame's z axis, centred on the frame [m]."""
+
+    radius: float
+    length: float
+
+    def to_coal(self) -> coal.CollisionGeometry:
+        return coal.Cylinder(self.radius, self.length)
+
+    @property
+    def bounding_radius(self) -> float:
+        return float(np.hypot(self.radius, 0.5 * self.length))
+
+
+@dataclass(frozen=True)
+class Sphere:
+    """A sphere centred on its frame [m]."""
+
+    radius: float
+
+    def to_coal(self) -> coal.CollisionGeometry:
+        return coal.Sphere(self.radius)
+
+    @property
+    def bounding_radius(self) -> float:
+        return self.radius
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """A triangle mesh from a file (any format coal's loader reads), scaled per axis."""
+
+    path: str
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+    def to_coal(self) -> coal.CollisionGeometry:
+        if not Path(self.path).is_file():
+            raise BmmplanError(f"mesh file not found: {self.path}")
+        loader = coal.MeshLoader()
+        return loader.load(self.path, np.array(self.scale, dtype=float))
+
+    @property
+    def bounding_radius(self) -> float:
+        geom = self.to_coal()
+        geom.computeLocalAABB()
+        return float(geom.aabb_radius)
+
+
+Shape = Box | Cylinder | Sphere | Mesh
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A static body of the world: a named shape at a world pose."""
+
+    name: str
+    shape: Shape
+    pose: Pose
+
+
+@dataclass(frozen=True)
+class Attachment:
+    """An object held by an arm: it moves rigidly with that arm's end effector.
+
+    Attributes:
+        name: the object's name.
+        shape: its collision shape.
+        arm: the arm whose end effector carries it.
+        ee_to_object: the object's pose in the end-effector frame.
+        holders: every arm gripping it (two for a two-arm carry); contact
+            between the object and these arms' grippers is not a collision.
+    """
+
+    name: str
+    shape: Shape
+    arm: Agent
+    ee_to_object: Pose
+    holders: frozenset[Agent] = frozenset()
+
+    def holding_arms(self) -> frozenset[Agent]:
+        """The arms whose grippers may touch the object."""
+        return self.holders | {self.arm}
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Static obstacles, and pairs of names allowed to touch (e.g. a board held on a wall)."""
+
+    obstacles: tuple[Obstacle, ...] = ()
+    allowed_contacts: frozenset[frozenset[str]] = field(default_factory=frozenset)
+
+    def with_obstacles(self, *extra: Obstacle) -> Scene:
+        """A new scene with more obstacles."""
+        return Scene(self.obstacles + tuple(extra), self.allowed_contacts)
+
+    def without(self, *names: str) -> Scene:
+        """A new scene without the named obstacles."""
+        return Scene(tuple(o for o in self.obstacles if o.name not in names), self.allowed_contacts)
+
+    def allowing(self, a: str, b: str) -> Scene:
+        """A new scene in which ``a`` and ``b`` may touch."""
+        return Scene(self.obstacles, self.allowed_contacts | {frozenset((a, b))})

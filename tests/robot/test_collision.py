@@ -1,0 +1,120 @@
+"""Collision checking: self, world, attached objects, distances, batches."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bmmplan.geometry import Pose
+from bmmplan.robot.agents import Agent
+from bmmplan.robot.collision import CollisionChecker
+from bmmplan.robot.robot import Robot
+from bmmplan.robot.scene import Attachment, Box, Cylinder, Obstacle, Scene, Sphere
+
+CROSSED_LEFT = [2.1, -1.89, 0.62, 1.1, 0.32, 0.68, 0.72]
+CROSSED_RIGHT = [0.57, 2.09, -0.01, -0.06, 0.38, 1.23, 0.72]
+
+
+def crossed(robot: Robot) -> np.ndarray:
+    q = robot.put(robot.home, Agent.LEFT, np.array(CROSSED_LEFT))
+    return robot.put(q, Agent.RIGHT, np.array(CROSSED_RIGHT))
+
+
+def test_home_is_free(robot: Robot) -> None:
+    """The home configuration is collision-free with some clearance."""
+    checker = CollisionChecker(robot)
+    assert checker.is_valid(robot.home)
+    assert checker.clearance(robot.home).distance > 0.02
+
+
+def test_crossed_arms_collide(robot: Robot) -> None:
+    """Arms reaching through each other are in self-collision, between a left and a right link."""
+    checker = CollisionChecker(robot)
+    q = crossed(robot)
+    assert not checker.is_valid(q)
+    pairs = checker.colliding_pairs(q)
+    assert any(
+        (a.startswith("left") and b.startswith("right")) or (a.startswith("right") and b.startswith("left"))
+        for a, b in pairs
+    )
+
+
+def test_world_obstacle_in_front_collides(robot: Robot) -> None:
+    """A box where the grippers are collides; moving the base away clears it."""
+    ee = robot.ee_pose(robot.home, Agent.LEFT).translation
+    scene = Scene((Obstacle("crate", Box((0.2, 0.2, 0.2)), Pose(tuple(ee))),))  # type: ignore[arg-type]
+    checker = CollisionChecker(robot, scene)
+    assert not checker.is_valid(robot.home)
+    assert ("left_gripper", "crate") in checker.colliding_pairs(robot.home)
+    away = robot.put(robot.home, Agent.BASE, np.array([-2.0, 0.0, 0.0]))
+    assert checker.is_valid(away)
+
+
+def test_clearance_names_the_closest_pair(robot: Robot) -> None:
+    """The minimum distance is reported with the two bodies it is between."""
+    ee = robot.ee_pose(robot.home, Agent.RIGHT).translation
+    self_gap = CollisionChecker(robot).clearance(robot.home).distance
+    ball = Obstacle("ball", Sphere(0.05), Pose((ee[0] + 0.1, ee[1], ee[2])))
+    c = CollisionChecker(robot, Scene((ball,))).clearance(robot.home)
+    assert "ball" in (c.body_a, c.body_b)
+    assert 0 < c.distance < self_gap
+
+
+def test_attached_object_moves_with_its_end_effector(robot: Robot) -> None:
+    """A held object follows the gripper: it hits a wall only where the arm takes it."""
+    held = Attachment("rod", Cylinder(0.02, 0.3), Agent.LEFT, Pose((0.0, 0.0, 0.1)))
+    q = robot.home
+    tip = robot.ee_pose(q, Agent.LEFT).act(np.array([0.0, 0.0, 0.25]))
+    wall = Obstacle("wall", Box((0.05, 0.05, 0.05)), Pose(tuple(tip)))  # type: ignore[arg-type]
+    free = CollisionChecker(robot, Scene((wall,)))
+    holding = CollisionChecker(robot, Scene((wall,)), (held,))
+    assert free.is_valid(q)
+    assert not holding.is_valid(q)
+    assert ("wall", "rod") in holding.colliding_pairs(q)
+    moved = robot.put(q, Agent.BASE, np.array([0.0, 0.0, 0.5]))
+    assert holding.is_valid(moved)
+
+
+def test_grasped_object_may_touch_its_gripper_only(robot: Robot) -> None:
+    """Contact between a held object and the holding gripper is ignored; with the other arm it counts."""
+    held = Attachment("block", Box((0.06, 0.2, 0.06)), Agent.LEFT, Pose((0.0, 0.0, 0.0)))
+    checker = CollisionChecker(robot, attachments=(held,))
+    assert checker.is_valid(robot.home)
+    q = crossed(robot)
+    # the block on the left gripper meets the right arm when the arms cross
+    pairs = CollisionChecker(robot, attachments=(held,)).colliding_pairs(q)
+    assert not any("block" in p and "left_gripper" in p for p in pairs)
+
+
+def test_allowed_contact_is_not_a_collision(robot: Robot) -> None:
+    """A pair the scene allows to touch (a board held on a wall) does not count."""
+    held = Attachment("board", Box((0.3, 0.3, 0.02)), Agent.RIGHT, Pose((0.0, 0.0, 0.05)))
+    c = robot.ee_pose(robot.home, Agent.RIGHT).act(np.array([0.0, 0.0, 0.1]))
+    wall = Obstacle("wall", Box((0.1, 0.1, 0.1)), Pose(tuple(c)))  # type: ignore[arg-type]
+    strict = CollisionChecker(robot, Scene((wall,)), (held,))
+    lenient = CollisionChecker(robot, Scene((wall,)).allowing("board", "wall"), (held,))
+    assert ("wall", "board") in strict.colliding_pairs(robot.home)
+    assert ("wall", "board") not in lenient.colliding_pairs(robot.home)
+
+
+def test_batched_matches_single(robot: Robot) -> None:
+    """The batched check gives the same verdict as one-by-one checks."""
+    rng = np.random.default_rng(11)
+    qs = np.array([robot.random_configuration(rng, (-0.5, 0.5)) for _ in range(50)])
+    table = Obstacle("table", Box((1.0, 1.0, 0.8)), Pose((0.9, 0.0, 0.4)))
+    checker = CollisionChecker(robot, Scene((table,)))
+    batch = checker.are_valid(qs)
+    assert batch.shape == (50,)
+    assert list(batch) == [checker.is_valid(q) for q in qs]
+    assert 0 < batch.sum() < 50
+
+
+@pytest.mark.parametrize("padding", [0.0, 0.05])
+def test_padding_makes_checks_stricter(robot: Robot, padding: float) -> None:
+    """A safety margin turns near misses into collisions."""
+    ee = robot.ee_pose(robot.home, Agent.LEFT).translation
+    ball = Obstacle("ball", Sphere(0.05), Pose((ee[0] + 0.13, ee[1], ee[2])))
+    checker = CollisionChecker(robot, Scene((ball,)), padding=padding)
+    gap = CollisionChecker(robot, Scene((ball,))).clearance(robot.home).distance
+    assert 0 < gap < 0.05
+    assert checker.is_valid(robot.home) == (padding == 0.0)

@@ -118,3 +118,15 @@ def test_padding_makes_checks_stricter(robot: Robot, padding: float) -> None:
     gap = CollisionChecker(robot, Scene((ball,))).clearance(robot.home).distance
     assert 0 < gap < 0.05
     assert checker.is_valid(robot.home) == (padding == 0.0)
+
+
+def test_allowed_link_obstacle_contact(robot: Robot) -> None:
+    """A gripper may touch an obstacle the scene allows it to (closing on an object to grasp)."""
+    ee = robot.ee_pose(robot.home, Agent.LEFT).translation
+    part = Obstacle("part", Box((0.04, 0.04, 0.04)), Pose(tuple(ee)))  # type: ignore[arg-type]
+    strict = CollisionChecker(robot, Scene((part,)))
+    assert not strict.is_valid(robot.home)
+    scene = Scene((part,))
+    for link in robot.gripper_links[Agent.LEFT]:
+        scene = scene.allowing(link, "part")
+    assert CollisionChecker(robot, scene).is_valid(robot.home)

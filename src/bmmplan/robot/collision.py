@@ -110,7 +110,8 @@ class CollisionChecker:
             gm.addCollisionPair(pin.CollisionPair(i, j))
         for i in range(n_robot):
             for k in range(n_obs):
-                gm.addCollisionPair(pin.CollisionPair(i, n_robot + k))
+                if frozenset((self._body[i], self._body[n_robot + k])) not in allowed:
+                    gm.addCollisionPair(pin.CollisionPair(i, n_robot + k))
         first_held = n_robot + n_obs
         for h, att in enumerate(self.attachments):
             gi = first_held + h

@@ -114,7 +114,11 @@ class Attachment:
 
 @dataclass(frozen=True)
 class Scene:
-    """Static obstacles, and pairs of names allowed to touch (e.g. a board held on a wall)."""
+    """Static obstacles, and pairs of names allowed to touch.
+
+    A pair names two bodies: obstacles, held objects or robot links (e.g. a board
+    held on a wall, or a gripper closing on the object it is about to grasp).
+    """
 
     obstacles: tuple[Obstacle, ...] = ()
     allowed_contacts: frozenset[frozenset[str]] = field(default_factory=frozenset)

@@ -123,7 +123,7 @@ def test_padding_makes_checks_stricter(robot: Robot, padding: float) -> None:
 def test_allowed_link_obstacle_contact(robot: Robot) -> None:
     """A gripper may touch an obstacle the scene allows it to (closing on an object to grasp)."""
     ee = robot.ee_pose(robot.home, Agent.LEFT).translation
-    part = Obstacle("part", Box((0.04, 0.04, 0.04)), Pose(tuple(ee)))  # type: ignore[arg-type]
+    part = Obstacle("part", Box((0.12, 0.12, 0.04)), Pose(tuple(ee)))  # type: ignore[arg-type]
     strict = CollisionChecker(robot, Scene((part,)))
     assert not strict.is_valid(robot.home)
     scene = Scene((part,))

@@ -1,0 +1,335 @@
+"""Point-to-point motion in the subspace of a moving agent set, with OMPL.
+
+The planner searches only the joints of the moving agent set; every other joint
+stays at its value in the start configuration. Held objects are part of the
+collision checker (as attachments), so they are checked like robot links.
+
+Determinism: OMPL draws its random numbers from one process-wide seed generator
+(``ompl.util.RNG.setSeed``). Each OMPL ``RNG`` object (the planner's, every state
+sampler's, the path simplifier's) takes its own seed from that generator when it
+is constructed. ``RNG.setLocalSeed`` exists in the Python bindings, but only on
+``RNG`` objects the caller creates: the planner's and samplers' generators are
+private, so there is no per-planner seed. We therefore re-seed the global
+generator at the start of every call, from the injected ``numpy.random.Generator``
+(or ``P2PSettings.seed``), before the planner and its samplers are built; the same
+seed then gives the same path, as long as the planner finds it within its time
+limit. OMPL logs "Random number generation already started" on each re-seed after
+the first; the re-seed takes effect all the same (we drop that message). Not
+thread-safe: threads that plan at once share OMPL's generator and log handler.
+
+OMPL's console output is routed to this module's logger for the duration of a call
+(Info and Debug as DEBUG, Warning and Error as INFO) and never reaches stderr.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+import os
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+import numpy as np
+import ompl.base as ob
+import ompl.geometric as og
+import ompl.util as ou
+
+from bmmplan.errors import BmmplanError
+from bmmplan.geometry import FloatArray
+from bmmplan.motion.result import MotionResult, MotionStatus, path_length
+from bmmplan.robot.agents import Agent, AgentSet
+from bmmplan.robot.collision import CollisionChecker
+from bmmplan.robot.robot import Robot
+
+logger = logging.getLogger(__name__)
+
+_RESEED_NOTICE = "Random number generation already started"
+
+
+@dataclass(frozen=True)
+class P2PSettings:
+    """Settings of the point-to-point planner.
+
+    Attributes:
+        planner: an OMPL geometric planner's class name (see :func:`planner_names`).
+        time_per_agent: time limit per moving agent [s]; a call moving k agents
+            gets ``k * time_per_agent`` (1 : 2 : 3 for 1, 2, 3 agents).
+        simplify: shortcut and smooth the path found (never lengthens it).
+        resolution: longest joint-space step between checked configurations on a
+            straight segment, Euclidean over the moving joints [rad, m].
+        base_margin: the base's x, y sampling box extends this far beyond the
+            start and goal [m].
+        try_direct: first check the straight segment from start to goal and
+            return it when it is free.
+        seed: OMPL's seed when no generator is passed (positive).
+    """
+
+    planner: str = "RRTConnect"
+    time_per_agent: float = 1.0
+    simplify: bool = True
+    resolution: float = 0.02
+    base_margin: float = 1.0
+    try_direct: bool = True
+    seed: int = 1
+
+
+def planner_names() -> tuple[str, ...]:
+    """The OMPL geometric planners the Python bindings expose, by class name."""
+    return tuple(
+        n for n in dir(og) if isinstance(getattr(og, n), type) and issubclass(getattr(og, n), ob.Planner)
+    )
+
+
+def first_invalid_step(
+    checker: CollisionChecker, path: FloatArray, resolution: float
+) -> tuple[int, FloatArray] | None:
+    """The first colliding configuration on a path's straight segments, densely re-checked.
+
+    Args:
+        checker: the collision checker.
+        path: configurations, shape (m, nq); the segments between them are straight.
+        resolution: longest Euclidean step between checked configurations [rad, m].
+
+    Returns:
+        ``(segment index, colliding configuration)``, or ``None`` when the whole
+        path is free (the first waypoint included).
+    """
+    p = np.atleast_2d(np.asarray(path, dtype=float))
+    if not checker.is_valid(p[0]):
+        return 0, p[0]
+    for k in range(p.shape[0] - 1):
+        a, b = p[k], p[k + 1]
+        n = max(1, math.ceil(float(np.linalg.norm(b - a)) / resolution))
+        for s in np.arange(1, n + 1) / n:
+            q = a + s * (b - a)
+            if not checker.is_valid(q):
+                return k, q
+    return None
+
+
+@contextlib.contextmanager
+def ompl_logging_to(target: logging.Logger) -> Iterator[None]:
+    """Route OMPL's console output to ``target`` while the block runs."""
+    fd, name = tempfile.mkstemp(prefix="bmmplan-ompl-", suffix=".log")
+    os.close(fd)
+    previous_level = ou.getLogLevel()
+    handler = ou.OutputHandlerFile(name)
+    ou.useOutputHandler(handler)
+    ou.setLogLevel(ou.LogLevel.LOG_DEBUG if target.isEnabledFor(logging.DEBUG) else ou.LogLevel.LOG_WARN)
+    try:
+        yield
+    finally:
+        ou.restorePreviousOutputHandler()
+        ou.setLogLevel(previous_level)
+        del handler
+        with open(name, encoding="utf-8", errors="replace") as f:
+            text = f.read()
+        os.remove(name)
+        _forward(text, target)
+
+
+def _forward(text: str, target: logging.Logger) -> None:
+    """Send OMPL's log lines (a message and its indented continuation lines) to ``target``."""
+    messages: list[str] = []
+    for line in text.splitlines():
+        if line.startswith(" ") and messages:
+            messages[-1] += " " + line.strip()
+        elif line.strip():
+            messages.append(line.strip())
+    for msg in messages:
+        if _RESEED_NOTICE in msg:
+            continue
+        level = logging.INFO if msg.startswith(("Error", "Warning")) else logging.DEBUG
+        target.log(level, "ompl: %s", msg)
+
+
+def plan_p2p(
+    robot: Robot,
+    checker: CollisionChecker,
+    q_start: FloatArray,
+    q_goal: FloatArray,
+    agents: AgentSet,
+    settings: P2PSettings | None = None,
+    rng: np.random.Generator | None = None,
+) -> MotionResult:
+    """Plan a collision-free path from ``q_start`` to ``q_goal`` moving only ``agents``.
+
+    Args:
+        robot: the robot.
+        checker: collision checker of the scene, with any held objects attached.
+        q_start: start configuration, shape (nq,).
+        q_goal: goal configuration, shape (nq,); equal to ``q_start`` outside ``agents``.
+        agents: the moving agent set.
+        settings: planner settings (default: :class:`P2PSettings`).
+        rng: source of OMPL's seed (default: ``settings.seed``).
+
+    Returns:
+        The result; on success ``path`` (m, nq) runs from ``q_start`` to ``q_goal``
+        and each straight segment is free at ``settings.resolution``.
+
+    Raises:
+        BmmplanError: the goal moves a joint outside ``agents``, or the planner
+            name is unknown.
+    """
+    cfg = settings or P2PSettings()
+    t0 = time.perf_counter()
+    checks0 = checker.checks
+    start = np.asarray(q_start, dtype=float).copy()
+    goal = np.asarray(q_goal, dtype=float).copy()
+    _check_locked(robot, start, goal, agents)
+
+    def finish(status: MotionStatus, path: FloatArray, message: str = "", planner: str = "") -> MotionResult:
+        return MotionResult(
+            status,
+            np.asarray(path, dtype=float).reshape(-1, robot.nq),
+            time.perf_counter() - t0,
+            checker.checks - checks0,
+            planner or cfg.planner,
+            agents.name,
+            message,
+        )
+
+    for status, q, what in (
+        (MotionStatus.INVALID_START, start, "start"),
+        (MotionStatus.INVALID_GOAL, goal, "goal"),
+    ):
+        problem = _invalid_reason(robot, checker, q)
+        if problem:
+            return finish(status, np.empty((0, robot.nq)), f"{what} {problem}")
+    if cfg.try_direct and first_invalid_step(checker, np.array([start, goal]), cfg.resolution) is None:
+        return finish(MotionStatus.SUCCESS, np.array([start, goal]), planner="direct")
+    seed = int(rng.integers(1, 2**31 - 1)) if rng is not None else max(1, cfg.seed)
+    status, message, path = _solve(robot, checker, start, goal, agents, cfg, seed)
+    return finish(status, path, message)
+
+
+def _check_locked(robot: Robot, start: FloatArray, goal: FloatArray, agents: AgentSet) -> None:
+    locked = [i for i in range(robot.nq) if i not in agents.indices]
+    moved = [robot.joint_names[i] for i in locked if abs(goal[i] - start[i]) > 1e-9]
+    if moved:
+        raise BmmplanError(
+            f"the goal moves joints outside the agent set {agents.name!r}: {', '.join(moved)}; "
+            "plan with an agent set that contains them"
+        )
+
+
+def _invalid_reason(robot: Robot, checker: CollisionChecker, q: FloatArray) -> str:
+    """Why ``q`` cannot be a start or goal ("" when it can)."""
+    if not robot.within_limits(q):
+        out = [robot.joint_names[i] for i in np.flatnonzero((q < robot.lower) | (q > robot.upper))]
+        return f"outside the joint limits of {', '.join(out)}"
+    if not checker.is_valid(q):
+        pairs = checker.colliding_pairs(q)
+        return "in collision: " + ", ".join(f"{a}-{b}" for a, b in pairs)
+    return ""
+
+
+def _space(
+    robot: Robot, start: FloatArray, goal: FloatArray, agents: AgentSet, margin: float
+) -> ob.StateSpace:
+    """The moving joints' box: joint limits, the base x, y near the start and goal."""
+    idx = list(agents.indices)
+    lo, hi = robot.lower[idx].copy(), robot.upper[idx].copy()
+    if agents.has_base:
+        for i in robot.indices(Agent.BASE)[:2]:
+            k = idx.index(i)
+            lo[k] = max(lo[k], min(start[i], goal[i]) - margin)
+            hi[k] = min(hi[k], max(start[i], goal[i]) + margin)
+    space = ob.RealVectorStateSpace(len(idx))
+    bounds = ob.RealVectorBounds(len(idx))
+    for k in range(len(idx)):
+        bounds.setLow(k, float(lo[k]))
+        bounds.setHigh(k, float(hi[k]))
+    space.setBounds(bounds)
+    return space
+
+
+def _state(space: ob.StateSpace, values: FloatArray) -> ob.State:
+    state = space.allocState()
+    for k, v in enumerate(values):
+        state[k] = float(v)
+    return state
+
+
+def _validity(checker: CollisionChecker, q_full: FloatArray, idx: list[int]) -> Callable[[ob.State], bool]:
+    n = len(idx)
+
+    def valid(state: ob.State) -> bool:
+        q_full[idx] = [state[k] for k in range(n)]
+        return checker.is_valid(q_full)
+
+    return valid
+
+
+def _make_planner(name: str, si: ob.SpaceInformation) -> ob.Planner:
+    names = planner_names()
+    if name not in names:
+        raise BmmplanError(f"unknown OMPL planner {name!r}; available planners: {', '.join(names)}")
+    return getattr(og, name)(si)
+
+
+def _solve(
+    robot: Robot,
+    checker: CollisionChecker,
+    start: FloatArray,
+    goal: FloatArray,
+    agents: AgentSet,
+    cfg: P2PSettings,
+    seed: int,
+) -> tuple[MotionStatus, str, FloatArray]:
+    """Run OMPL; returns the status, a message and the full-configuration path."""
+    idx = list(agents.indices)
+    limit = cfg.time_per_agent * len(agents.agents)
+    with ompl_logging_to(logger):
+        ou.RNG.setSeed(seed)
+        space = _space(robot, start, goal, agents, cfg.base_margin)
+        setup = og.SimpleSetup(space)
+        setup.setStateValidityChecker(_validity(checker, start.copy(), idx))
+        si = setup.getSpaceInformation()
+        si.setStateValidityCheckingResolution(min(1.0, cfg.resolution / space.getMaximumExtent()))
+        setup.setStartAndGoalStates(_state(space, start[idx]), _state(space, goal[idx]))
+        setup.setPlanner(_make_planner(cfg.planner, si))
+        outcome = setup.solve(limit)
+        kind = outcome.getStatus()
+        if kind != ob.PlannerStatus.EXACT_SOLUTION:
+            status, message = _failure(kind, outcome.asString(), limit)
+            return status, message, np.empty((0, robot.nq))
+        raw = _extract(setup.getSolutionPath(), start, idx)
+        candidates = [raw]
+        if cfg.simplify:
+            setup.simplifySolution()
+            smooth = _extract(setup.getSolutionPath(), start, idx)
+            if path_length(smooth) <= path_length(raw) + 1e-12:
+                candidates.insert(0, smooth)
+    for path in candidates:
+        path[0], path[-1] = start, goal
+        if first_invalid_step(checker, path, cfg.resolution) is None:
+            return MotionStatus.SUCCESS, "", path
+    return MotionStatus.COLLISION, "the path found collides when re-checked densely", np.empty((0, robot.nq))
+
+
+def _extract(path: og.PathGeometric, start: FloatArray, idx: list[int]) -> FloatArray:
+    """OMPL's path as full configurations, shape (m, nq)."""
+    n = len(idx)
+    out = np.repeat(start[None, :], path.getStateCount(), axis=0)
+    for j in range(path.getStateCount()):
+        state = path.getState(j)
+        out[j, idx] = [state[k] for k in range(n)]
+    return out
+
+
+def _failure(kind: object, text: str, limit: float) -> tuple[MotionStatus, str]:
+    """Our status for an OMPL planner status other than an exact solution."""
+    status = ob.PlannerStatus
+    if kind == status.TIMEOUT:
+        return MotionStatus.TIMEOUT, f"no path within the time limit of {limit:.3g} s"
+    if kind == status.APPROXIMATE_SOLUTION:
+        return MotionStatus.TIMEOUT, f"only an approximate path within the time limit of {limit:.3g} s"
+    if kind == status.INVALID_START:
+        return MotionStatus.INVALID_START, "OMPL rejected the start state"
+    if kind == status.INVALID_GOAL:
+        return MotionStatus.INVALID_GOAL, "OMPL rejected the goal state"
+    return MotionStatus.PLANNER_FAILED, f"OMPL stopped: {text}"

@@ -1,0 +1,276 @@
+"""The layout of a problem file, as pydantic models (documented in ``docs/problem-format.md``).
+
+Only the file's shape is checked here: types, counts, signs, finite numbers and
+unknown keys. Names that refer to each other are checked by
+:mod:`bmmplan.problem.loading`, the task network by :mod:`bmmplan.problem.windows`.
+Every model forbids unknown keys and names the known ones in its error.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Callable
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    AfterValidator,
+    AllowInfNan,
+    BaseModel,
+    ConfigDict,
+    Field,
+    Strict,
+    StrictBool,
+    StrictInt,
+    StringConstraints,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+# A non-unit quaternion is normalised when its norm is within this of 1 (rounded
+# values such as 0.7071), rejected otherwise.
+QUATERNION_TOLERANCE = 1e-2
+
+POSE_HELP = "6 numbers (x y z roll pitch yaw) or 7 (x y z qx qy qz qw)"
+
+Number = Annotated[float, Strict(), AllowInfNan(False)]
+Positive = Annotated[float, Strict(), AllowInfNan(False), Field(gt=0)]
+Name = Annotated[str, StringConstraints(pattern=r"^[A-Za-z0-9_.\-]+$")]
+Text = Annotated[str, Strict()]
+
+
+def _pose_check(values: list[float]) -> list[float]:
+    if len(values) not in (6, 7):
+        raise PydanticCustomError(
+            "pose_length", "expected {help}, got {count}", {"help": POSE_HELP, "count": len(values)}
+        )
+    if len(values) == 7:
+        norm = math.sqrt(sum(v * v for v in values[3:]))
+        if abs(norm - 1.0) > QUATERNION_TOLERANCE:
+            raise PydanticCustomError(
+                "quaternion_norm",
+                "the quaternion (qx qy qz qw) has norm {norm:.4g}; expected a unit quaternion "
+                "(norm within {tol} of 1, which is then normalised)",
+                {"norm": norm, "tol": QUATERNION_TOLERANCE},
+            )
+    return values
+
+
+PoseValues = Annotated[
+    list[Number],
+    AfterValidator(_pose_check),
+    Field(json_schema_extra={"minItems": 6, "maxItems": 7, "description": POSE_HELP}),
+]
+
+
+def _length(count: int, what: str) -> Callable[[list[Any]], list[Any]]:
+    def check(values: list[Any]) -> list[Any]:
+        if len(values) != count:
+            raise PydanticCustomError(
+                "length", "expected {what}, got {got}", {"what": what, "got": f"{len(values)} items"}
+            )
+        return values
+
+    return check
+
+
+def _items(count: int, description: str) -> dict[str, Any]:
+    return {"minItems": count, "maxItems": count, "description": description}
+
+
+BaseValues = Annotated[
+    list[Number],
+    AfterValidator(_length(3, "3 numbers: x [m], y [m], yaw [rad]")),
+    Field(json_schema_extra=_items(3, "x [m], y [m], yaw [rad]")),
+]
+SizeValues = Annotated[
+    list[Positive],
+    AfterValidator(_length(3, "3 numbers: x y z [m]")),
+    Field(json_schema_extra=_items(3, "full side lengths x y z [m]")),
+]
+ScaleValues = Annotated[
+    list[Positive],
+    AfterValidator(_length(3, "3 numbers: x y z scale factors")),
+    Field(json_schema_extra=_items(3, "x y z scale factors")),
+]
+NamePair = Annotated[
+    list[Name],
+    AfterValidator(_length(2, "a pair of two names")),
+    Field(json_schema_extra=_items(2, "two names of bodies allowed to touch")),
+]
+
+
+def _count_check(value: int) -> int:
+    if value not in (1, 2):
+        raise PydanticCustomError("count", "expected 1 or 2 manipulators, got {value}", {"value": value})
+    return value
+
+
+class FileModel(BaseModel):
+    """A file model: frozen, and every unknown key is an error naming the known ones."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_keys(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            known = [f.alias or n for n, f in cls.model_fields.items()]
+            for key in data:
+                if key not in known:
+                    close = difflib.get_close_matches(str(key), known, n=1)
+                    hint = f"did you mean {close[0]!r}? " if close else ""
+                    raise PydanticCustomError(
+                        "unknown_key",
+                        "unknown key {key!r}; {hint}known keys: {known}",
+                        {"key": str(key), "hint": hint, "known": ", ".join(known)},
+                    )
+        return data
+
+
+class BoxSpec(FileModel):
+    """A box centred on its frame."""
+
+    type: Literal["box"]
+    size: SizeValues
+
+
+class CylinderSpec(FileModel):
+    """A cylinder along its frame's z axis, centred on the frame."""
+
+    type: Literal["cylinder"]
+    radius: Positive = Field(description="[m]")
+    length: Positive = Field(description="[m], along z")
+
+
+class SphereSpec(FileModel):
+    """A sphere centred on its frame."""
+
+    type: Literal["sphere"]
+    radius: Positive = Field(description="[m]")
+
+
+class MeshSpec(FileModel):
+    """A triangle mesh file (path relative to the problem file), scaled per axis."""
+
+    type: Literal["mesh"]
+    path: Annotated[str, StringConstraints(min_length=1)]
+    scale: ScaleValues = Field(default_factory=lambda: [1.0, 1.0, 1.0])
+
+
+ShapeSpec = Annotated[BoxSpec | CylinderSpec | SphereSpec | MeshSpec, Field(discriminator="type")]
+SHAPE_TYPES = ("box", "cylinder", "sphere", "mesh")
+
+
+class ObstacleSpec(FileModel):
+    """A static body of the scene."""
+
+    name: Name
+    shape: ShapeSpec
+    pose: PoseValues = Field(description="world pose")
+
+
+class GraspSpec(FileModel):
+    """One way to hold an object: the end-effector pose in the object frame."""
+
+    name: Name
+    pose: PoseValues = Field(description="end-effector pose in the object frame")
+    arm: Literal["left", "right"] | None = Field(None, description="the only arm that may use it")
+
+
+class ObjectFileSpec(FileModel):
+    """A movable object."""
+
+    name: Name
+    shape: ShapeSpec
+    pose: PoseValues = Field(description="initial world pose")
+    grasps: list[GraspSpec] = Field(min_length=1)
+
+
+class AgentsNeed(FileModel):
+    """The agents a task needs."""
+
+    type: Literal["manipulator"] = "manipulator"
+    count: Annotated[StrictInt, AfterValidator(_count_check), Field(json_schema_extra={"enum": [1, 2]})] = 1
+
+
+class TaskFileSpec(FileModel):
+    """A state transition of one object."""
+
+    name: Name
+    object: Name
+    agents: AgentsNeed = Field(default_factory=AgentsNeed)
+    pre: list[PoseValues] = Field(default_factory=list, description="empty: wherever the object is")
+    post: list[PoseValues] = Field(min_length=1)
+    motion: Literal["free", "linear", "still", "keyframes"] = "free"
+    keyframes: list[PoseValues] = Field(default_factory=list, description="for motion: keyframes")
+    base_post: list[BaseValues] = Field(
+        default_factory=list, description="for motion: still, base poses [x, y, yaw] to end in"
+    )
+    hold: StrictBool = Field(False, description="a container task: hold the object at post")
+
+
+class PrecedenceSpec(FileModel):
+    """``before`` ends before ``after`` starts."""
+
+    type: Literal["precedence"]
+    before: Name
+    after: Name
+
+
+class ImmediacySpec(FileModel):
+    """``to`` starts as ``from`` ends; the object is handed over."""
+
+    type: Literal["immediacy"]
+    from_: Name = Field(alias="from")
+    to: Name
+
+
+class ConcurrenceSpec(FileModel):
+    """``container`` spans ``embedded``."""
+
+    type: Literal["concurrence"]
+    container: Name
+    embedded: Name
+
+
+RelationSpec = Annotated[PrecedenceSpec | ImmediacySpec | ConcurrenceSpec, Field(discriminator="type")]
+RELATION_TYPES = ("precedence", "immediacy", "concurrence")
+
+
+class StartSpec(FileModel):
+    """The robot's start; arms left out start at the robot's home."""
+
+    base: BaseValues = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+    left: list[Number] | None = Field(None, description="joint values [rad], shoulder to wrist")
+    right: list[Number] | None = Field(None, description="joint values [rad], shoulder to wrist")
+
+
+class SceneSpec(FileModel):
+    """The static world."""
+
+    obstacles: list[ObstacleSpec] = Field(default_factory=list)
+
+
+class ProblemFile(FileModel):
+    """A whole problem file."""
+
+    name: Name | None = Field(None, description="default: the file name without extension")
+    description: Text = ""
+    robot: Annotated[str, StringConstraints(min_length=1)] = Field(
+        "bmm17", description="a built-in robot name or an agents YAML path relative to this file"
+    )
+    start: StartSpec = Field(default_factory=StartSpec)
+    scene: SceneSpec = Field(default_factory=SceneSpec)
+    objects: list[ObjectFileSpec] = Field(default_factory=list)
+    tasks: list[TaskFileSpec] = Field(min_length=1)
+    relations: list[RelationSpec] = Field(default_factory=list)
+    allowed_contacts: list[NamePair] = Field(default_factory=list)
+
+
+def problem_json_schema() -> dict[str, Any]:
+    """The JSON Schema (draft 2020-12) of a problem file."""
+    schema = ProblemFile.model_json_schema(by_alias=True)
+    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    schema["title"] = "bmmplan problem"
+    return schema

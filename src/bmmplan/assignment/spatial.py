@@ -1,0 +1,337 @@
+"""The spatial-constraint check: can the node's agents reach its key frames?
+
+Single-arm sets without the base go through the arm's capability map at the
+current base pose, then closed-form IK; every other set goes through numerical
+IK over its joints (a few seeds without collision cost, a collision check, then
+one collision-aware solve). Tasks whose object follows a prescribed path
+(straight line, held still, key frames) also have that path followed here, so
+the node's end key frame is the one the motion layer will reach.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import time
+from collections import Counter
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from bmmplan.assignment.heuristics import grasp_options, grip_candidates
+from bmmplan.assignment.node import KeyFrames, PruneReason, Rule
+from bmmplan.assignment.state import Holding, WorldState, grip_targets
+from bmmplan.geometry import FloatArray, Pose, pose_distance
+from bmmplan.motion.constrained import (
+    ConstrainedRequest,
+    ConstrainedSettings,
+    ConstraintKind,
+    plan_constrained,
+)
+from bmmplan.problem.model import Grasp, MotionKind, Problem, TaskSpec
+from bmmplan.robot.agents import Agent, AgentSet
+from bmmplan.robot.capability import CapabilityMap
+from bmmplan.robot.collision import CollisionChecker
+from bmmplan.robot.ik import ArmIK, IKResult, IKStatus, NumericalIK
+from bmmplan.robot.robot import Robot
+from bmmplan.robot.scene import Attachment, Scene
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class SpatialSettings:
+    """Settings of the spatial check.
+
+    Attributes:
+        use_capability_map: query the map before closed-form IK for single-arm sets.
+        pre_tolerance: how far [m] / [rad] the object may be from a listed pre pose.
+        padding: collision safety margin [m].
+        carry_lift: a free two-arm carry lifts the object this high before travelling [m].
+        constrained: settings of the constrained-path follower.
+    """
+
+    use_capability_map: bool = True
+    pre_tolerance: float = 1e-3
+    padding: float = 0.0
+    carry_lift: float = 0.1
+    constrained: ConstrainedSettings = field(default_factory=ConstrainedSettings)
+
+
+@dataclass(frozen=True)
+class SpatialOutcome:
+    """Key frames for a node, or the reason it is pruned."""
+
+    keyframes: KeyFrames | None
+    reason: PruneReason | None
+
+    @property
+    def ok(self) -> bool:
+        """True when the node survives."""
+        return self.keyframes is not None
+
+
+@dataclass
+class SpatialStats:
+    """Counts of the spatial check's work."""
+
+    checks: int = 0
+    capmap_queries: int = 0
+    closed_form_calls: int = 0
+    numeric_calls: int = 0
+    follow_calls: int = 0
+    time_s: float = 0.0
+    outcomes: Counter[str] = field(default_factory=Counter)
+
+
+class CheckerCache:
+    """Collision checkers by scene and attachments (building one costs ~1 ms)."""
+
+    def __init__(self, robot: Robot, padding: float = 0.0) -> None:
+        self.robot = robot
+        self.padding = padding
+        self._cache: dict[str, CollisionChecker] = {}
+
+        self._keys: dict[int, str] = {}
+
+    def get(self, scene: Scene, attachments: tuple[Attachment, ...]) -> CollisionChecker:
+        """The checker for this scene and these held objects."""
+        key = hashlib.sha1(repr((scene, attachments)).encode()).hexdigest()
+        checker = self._cache.get(key)
+        if checker is None:
+            checker = CollisionChecker(self.robot, scene, attachments, padding=self.padding)
+            self._cache[key] = checker
+            self._keys[id(checker)] = key
+        return checker
+
+    def key(self, checker: CollisionChecker) -> str:
+        """The cache key of a checker this cache built (its scene and attachments)."""
+        return self._keys[id(checker)]
+
+
+class SpatialChecker:
+    """Computes a node's key frames, or why it cannot have any."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        problem: Problem,
+        numeric: NumericalIK,
+        arm_ik: Mapping[Agent, ArmIK],
+        capability: Mapping[Agent, CapabilityMap] | None = None,
+        settings: SpatialSettings | None = None,
+        rng: np.random.Generator | None = None,
+        checkers: CheckerCache | None = None,
+    ) -> None:
+        self.robot = robot
+        self.problem = problem
+        self.numeric = numeric
+        self.arm_ik = dict(arm_ik)
+        self.capability = dict(capability or {})
+        self.settings = settings or SpatialSettings()
+        self.rng = rng or np.random.default_rng(0)
+        self.checkers = checkers or CheckerCache(robot, self.settings.padding)
+        self.stats = SpatialStats()
+
+    def check(self, task: TaskSpec, agent_set: AgentSet, state: WorldState) -> SpatialOutcome:
+        """Key frames for (task, agent set) from ``state``, or the first reason it fails.
+
+        Every grip candidate and grasp combination is tried in order; the reason
+        reported on failure is the one of the first combination.
+        """
+        t0 = time.perf_counter()
+        try:
+            return self._check(task, agent_set, state)
+        finally:
+            self.stats.time_s += time.perf_counter() - t0
+
+    def _check(self, task: TaskSpec, agent_set: AgentSet, state: WorldState) -> SpatialOutcome:
+        self.stats.checks += 1
+        assert state.q is not None
+        pre_pose = state.pose(task.object)
+        if task.pre and not any(_near(pre_pose, p, self.settings.pre_tolerance) for p in task.pre):
+            reason = PruneReason(
+                Rule.PRE_CONDITION, f"{task.object} is not at any pre pose of {task.name}", pre_pose
+            )
+            return self._done(SpatialOutcome(None, reason))
+        first: PruneReason | None = None
+        for arms in grip_candidates(self.problem, task, agent_set, state):
+            for grips in grasp_options(self.problem, task, arms, state):
+                outcome = self._try(task, agent_set, state, grips, pre_pose)
+                if outcome.ok:
+                    return self._done(outcome)
+                first = first or outcome.reason
+        return self._done(SpatialOutcome(None, first or PruneReason(Rule.GRASP, "no grasp to try")))
+
+    def _done(self, outcome: SpatialOutcome) -> SpatialOutcome:
+        self.stats.outcomes["ok" if outcome.ok else outcome.reason.rule.value if outcome.reason else "?"] += 1
+        return outcome
+
+    def _try(
+        self,
+        task: TaskSpec,
+        agent_set: AgentSet,
+        state: WorldState,
+        grips: tuple[tuple[Agent, Grasp], ...],
+        pre_pose: Pose,
+    ) -> SpatialOutcome:
+        q0 = np.asarray(state.q, dtype=float)
+        holding = state.holding(task.object)
+        held = holding.arms if holding else frozenset()
+        approach = tuple(a for a, _ in grips if a not in held)
+        q_pre = q0
+        if approach:
+            scene = state.scene(self.problem, self.robot, grasping=(task.object, frozenset(approach)))
+            checker = self.checkers.get(scene, state.attachments(self.problem))
+            targets = grip_targets(pre_pose, grips)
+            result = self._ik(q0, agent_set, targets, checker)
+            if isinstance(result, PruneReason):
+                return SpatialOutcome(None, result)
+            q_pre = result
+        moving = holding_state(self.problem, state, task, grips)
+        checker = self.checkers.get(moving.scene(self.problem, self.robot), moving.attachments(self.problem))
+        return self._post(task, agent_set, q0, q_pre, grips, approach, pre_pose, checker)
+
+    def _post(
+        self,
+        task: TaskSpec,
+        agent_set: AgentSet,
+        q0: FloatArray,
+        q_pre: FloatArray,
+        grips: tuple[tuple[Agent, Grasp], ...],
+        approach: tuple[Agent, ...],
+        pre_pose: Pose,
+        checker: CollisionChecker,
+    ) -> SpatialOutcome:
+        if task.motion is MotionKind.FREE and len(grips) == 1:
+            first: PruneReason | None = None
+            for post in task.post:
+                result = self._ik(q_pre, agent_set, grip_targets(post, grips), checker)
+                if not isinstance(result, PruneReason):
+                    return SpatialOutcome(KeyFrames(q0, q_pre, result, grips, approach, pre_pose, post), None)
+                first = first or result
+            return SpatialOutcome(None, first)
+        first = None
+        for post, request in self._requests(task, pre_pose, grips, q_pre):
+            if request is None:  # held still with the base staying: nothing moves
+                kf = KeyFrames(q0, q_pre, q_pre, grips, approach, pre_pose, post, q_pre[None, :])
+                return SpatialOutcome(kf, None)
+            self.stats.follow_calls += 1
+            res = plan_constrained(
+                self.robot, checker, self.numeric, q_pre, agent_set, request, self.settings.constrained
+            )
+            if res.ok:
+                kf = KeyFrames(q0, q_pre, res.path[-1], grips, approach, pre_pose, post, res.path)
+                return SpatialOutcome(kf, None)
+            first = first or PruneReason(
+                Rule.CONSTRAINED, f"{task.motion.value} path: {res.message}", res.failed_pose
+            )
+        return SpatialOutcome(None, first)
+
+    def _requests(
+        self, task: TaskSpec, pre: Pose, grips: tuple[tuple[Agent, Grasp], ...], q_pre: FloatArray
+    ) -> list[tuple[Pose, ConstrainedRequest | None]]:
+        """The object's prescribed path to each candidate post pose."""
+        hold = {arm: g.object_to_ee for arm, g in grips}
+        if task.motion is MotionKind.STILL:
+            here = tuple(float(v) for v in self.robot.take(q_pre, Agent.BASE))
+            if not task.base_post:
+                return [(pre, None)]
+            return [(pre, ConstrainedRequest.hold_still(pre, hold, here, goal)) for goal in task.base_post]
+        out: list[tuple[Pose, ConstrainedRequest | None]] = []
+        for post in task.post:
+            if task.motion is MotionKind.LINEAR:
+                out.append((post, ConstrainedRequest.line(pre, post, hold)))
+            elif task.motion is MotionKind.KEYFRAMES:
+                frames = (pre, *task.keyframes, post)
+                kind = ConstraintKind.CARRY if len(hold) == 2 else ConstraintKind.KEY_FRAMES
+                out.append(
+                    (
+                        post,
+                        ConstrainedRequest(
+                            kind, frames, tuple(sorted(hold.items(), key=lambda i: i[0].value))
+                        ),
+                    )
+                )
+            else:  # a free two-arm carry: lift, travel, set down
+                lift = self.settings.carry_lift
+                frames = (pre, pre.translated(0, 0, lift), post.translated(0, 0, lift), post)
+                out.append((post, ConstrainedRequest.carry(frames, hold)))
+        return out
+
+    def _ik(
+        self,
+        q: FloatArray,
+        agent_set: AgentSet,
+        targets: Mapping[Agent, Pose | pin.SE3],
+        checker: CollisionChecker,
+    ) -> FloatArray | PruneReason:
+        """A collision-free configuration reaching every target, or why there is none."""
+        se3 = {a: t.to_se3() if isinstance(t, Pose) else t for a, t in targets.items()}
+        arms = [a for a in se3 if a in agent_set.agents]
+        if not agent_set.has_base and len(agent_set.arms) == 1 and len(arms) == 1 and arms[0] in self.arm_ik:
+            arm = arms[0]
+            if self.settings.use_capability_map and arm in self.capability:
+                self.stats.capmap_queries += 1
+                reachable, _ = self.capability[arm].query_world(q, [se3[arm]])
+                if not bool(reachable[0]):
+                    return PruneReason(
+                        Rule.CAPABILITY_MAP,
+                        f"{arm.value} arm cannot reach the pose from here",
+                        Pose.from_se3(se3[arm]),
+                    )
+            self.stats.closed_form_calls += 1
+            result: IKResult = self.arm_ik[arm].solve(q, se3[arm], checker)
+        else:
+            self.stats.numeric_calls += 1
+            result = self.numeric.solve(q, agent_set, se3, checker, self.rng)
+        if result.ok:
+            return np.asarray(result.q, dtype=float)
+        pose = Pose.from_se3(next(iter(se3.values())))
+        if result.status is IKStatus.IN_COLLISION:
+            pair = result.colliding_pair
+            detail = (
+                f"every IK solution collides ({pair[0]} with {pair[1]})"
+                if pair
+                else "every IK solution collides"
+            )
+            return PruneReason(Rule.COLLISION, detail, pose, pair)
+        return PruneReason(Rule.IK, f"no IK solution for {agent_set.name}", pose)
+
+
+def _near(a: Pose, b: Pose, tol: float) -> bool:
+    dp, dr = pose_distance(a, b)
+    return dp <= tol and dr <= 10 * tol
+
+
+def holding_state(
+    problem: Problem, state: WorldState, task: TaskSpec, grips: tuple[tuple[Agent, Grasp], ...]
+) -> WorldState:
+    """The state while the task carries its object: the object in the hand, nothing just released by those arms."""
+    others = tuple(h for h in state.holdings if h.object != task.object)
+    holdings = (*others, Holding(task.object, grips, task.name))
+    arms = {a for a, _ in grips}
+    released = tuple((o, a) for o, a in state.released if a not in arms)
+    return state.evolve(holdings=holdings, released=released)
+
+
+def symbolic_keyframes(
+    problem: Problem, task: TaskSpec, agent_set: AgentSet, state: WorldState
+) -> KeyFrames | None:
+    """Key frames without geometry, for the baseline: grips and poses only.
+
+    The configurations are empty arrays, shape (0,): the baseline finds them
+    while planning motion, with the same IK as the spatial check.
+    """
+    arms_options = grip_candidates(problem, task, agent_set, state)
+    if not arms_options:
+        return None
+    grips = grasp_options(problem, task, arms_options[0], state)[0]
+    pre = state.pose(task.object)
+    post = pre if task.motion is MotionKind.STILL else task.post[0]
+    holding = state.holding(task.object)
+    held = holding.arms if holding else frozenset()
+    none = np.zeros(0)
+    return KeyFrames(none, none, none, grips, tuple(a for a, _ in grips if a not in held), pre, post)

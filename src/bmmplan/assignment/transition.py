@@ -1,0 +1,48 @@
+"""How a node changes the world: the state after a task, grips and releases."""
+
+from __future__ import annotations
+
+from bmmplan.assignment.state import Assignment, Holding, WorldState
+from bmmplan.geometry import FloatArray, Pose
+from bmmplan.problem.model import Grasp, Problem, TaskSpec
+from bmmplan.robot.agents import Agent, AgentSet
+
+
+def advance(
+    problem: Problem,
+    state: WorldState,
+    task: TaskSpec,
+    agent_set: AgentSet,
+    grips: tuple[tuple[Agent, Grasp], ...],
+    post_pose: Pose,
+    q_post: FloatArray | None,
+) -> WorldState:
+    """The world after ``task`` ran with ``agent_set`` and the given grips.
+
+    The object ends at ``post_pose``. It stays in the hand when an immediacy
+    relation hands it to a next task, or while the task contains embedded tasks
+    not yet done (it is then held still); otherwise it is released. Finishing a
+    task may also end the hold of a container whose embedded tasks are now all
+    done.
+    """
+    net = problem.network
+    assignments = (*state.assignments, Assignment(task.name, agent_set, tuple(a for a, _ in grips)))
+    done = frozenset(a.task for a in assignments)
+    moved = agent_set.agents
+    released = [(o, a) for o, a in state.released if a not in moved]
+    holdings = [h for h in state.holdings if h.object != task.object]
+    holdings.append(
+        Holding(task.object, grips, task.name, still=bool(net.embedded_in(task.name)) and task.hold)
+    )
+    kept: list[Holding] = []
+    for h in holdings:
+        holder = net.task(h.task)
+        busy = holder.hold and not all(e in done for e in net.embedded_in(h.task))
+        if busy:
+            kept.append(h)
+        elif net.immediate_successor(h.task) is not None and net.immediate_successor(h.task) not in done:
+            kept.append(Holding(h.object, h.grips, h.task, still=False))
+        else:
+            released += [(h.object, a) for a in h.arms]
+    out = state.evolve(q=q_post, holdings=tuple(kept), assignments=assignments, released=tuple(released))
+    return out.with_pose(task.object, post_pose)

@@ -1,0 +1,175 @@
+"""The assignment tree of one temporal window (the paper's layer-1 tree t(i,1)).
+
+Nodes are expanded depth first; a node's children are the window's ready tasks
+times the six agent sets in the fixed DOF order, so lower-DOF assignments are
+tried first (the branch-guiding heuristic). Each child is pruned at birth by
+the task-constraint rules and then by the spatial check; the reason stays on
+the node.
+"""
+
+from __future__ import annotations
+
+import enum
+import heapq
+import logging
+import time
+from collections import Counter
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from bmmplan.assignment.heuristics import task_rule
+from bmmplan.assignment.node import Node, NodeStatus, PruneReason, Rule
+from bmmplan.assignment.spatial import SpatialChecker, symbolic_keyframes
+from bmmplan.assignment.state import WorldState
+from bmmplan.assignment.transition import advance
+from bmmplan.problem.model import Problem
+from bmmplan.problem.windows import Window
+from bmmplan.robot.agents import AgentSet
+from bmmplan.robot.robot import Robot
+
+logger = logging.getLogger(__name__)
+
+
+class BranchStatus(enum.Enum):
+    """Outcome of asking a tree for its next branch."""
+
+    FOUND = "found"
+    EXHAUSTED = "exhausted"
+    TIMEOUT = "timeout"
+
+
+@dataclass(frozen=True)
+class BranchResult:
+    """The next complete branch of a window, or why there is none."""
+
+    status: BranchStatus
+    leaf: Node | None = None
+
+    @property
+    def nodes(self) -> tuple[Node, ...]:
+        """The branch's nodes, first task first."""
+        return self.leaf.branch() if self.leaf is not None else ()
+
+    @property
+    def end_state(self) -> WorldState | None:
+        """The world after the branch's last task."""
+        return self.leaf.state if self.leaf is not None else None
+
+
+@dataclass
+class TreeStats:
+    """Counts of one tree's work."""
+
+    generated: int = 0
+    expanded: int = 0
+    branches: int = 0
+    pruned: Counter[str] = field(default_factory=Counter)
+
+
+class AssignmentTree:
+    """Depth-first search over the task-agent assignments of one window."""
+
+    def __init__(
+        self,
+        problem: Problem,
+        robot: Robot,
+        window: Window,
+        start: WorldState,
+        spatial: SpatialChecker | None,
+        restrict: Mapping[str, str] | None = None,
+    ) -> None:
+        """Build the tree; nothing is expanded yet.
+
+        Args:
+            problem: the problem.
+            robot: the robot (its agent sets).
+            window: the window whose tasks this tree assigns.
+            start: the world when the window starts.
+            spatial: the spatial check, or ``None`` to prune by task rules only (baseline).
+            restrict: task name -> agent-set name, to plan one given assignment (oracle).
+        """
+        self.problem = problem
+        self.robot = robot
+        self.window = window
+        self.start = start
+        self.spatial = spatial
+        self.restrict = dict(restrict or {})
+        self.stats = TreeStats()
+        self.root = Node(0, None, None, None, start)
+        self.nodes: list[Node] = [self.root]
+        self._heap: list[tuple[int, int, Node]] = [(0, 0, self.root)]
+        self._seq = 1
+
+    def next_branch(self, deadline: float = float("inf")) -> BranchResult:
+        """Continue the search until the next complete branch, exhaustion or ``deadline``.
+
+        Args:
+            deadline: ``time.perf_counter()`` value after which the search stops.
+        """
+        while self._heap:
+            if time.perf_counter() > deadline:
+                return BranchResult(BranchStatus.TIMEOUT)
+            _, _, node = heapq.heappop(self._heap)
+            if node.depth == len(self.window.tasks):
+                node.status = NodeStatus.LEAF
+                self.stats.branches += 1
+                return BranchResult(BranchStatus.FOUND, node)
+            self._expand(node, deadline)
+        return BranchResult(BranchStatus.EXHAUSTED)
+
+    def prune_branch(self, leaf: Node, reason: PruneReason) -> None:
+        """Mark a branch whose motion failed, so that it is never returned again."""
+        leaf.status = NodeStatus.FAILED
+        leaf.reason = reason
+        self.stats.pruned[reason.rule.value] += 1
+
+    def _ready(self, node: Node) -> list[str]:
+        """Window tasks not yet assigned whose in-window prerequisites are."""
+        done = node.state.done
+        net = self.problem.network
+        out = []
+        for name in self.window.tasks:
+            if name in done:
+                continue
+            before = [t for t in net.must_end_before(name) if t in self.window.tasks]
+            containers = [t for t in net.containers_of(name) if t in self.window.tasks]
+            if all(t in done for t in before + containers):
+                out.append(name)
+        return out
+
+    def _expand(self, node: Node, deadline: float) -> None:
+        node.status = NodeStatus.EXPANDED
+        self.stats.expanded += 1
+        for name in self._ready(node):
+            for agent_set in self.robot.agent_sets:
+                if name in self.restrict and agent_set.name != self.restrict[name]:
+                    continue
+                child = self._child(node, name, agent_set)
+                if child.status is NodeStatus.OPEN:
+                    heapq.heappush(self._heap, (-child.depth, self._seq, child))
+                    self._seq += 1
+                if time.perf_counter() > deadline:
+                    return
+
+    def _child(self, parent: Node, name: str, agent_set: AgentSet) -> Node:
+        task = self.problem.network.task(name)
+        child = Node(len(self.nodes), name, agent_set, parent, parent.state, parent.depth + 1)
+        self.nodes.append(child)
+        parent.children.append(child)
+        self.stats.generated += 1
+        reason = task_rule(self.problem, task, agent_set, parent.state)
+        if reason is None:
+            if self.spatial is None:
+                kf = symbolic_keyframes(self.problem, task, agent_set, parent.state)
+            else:
+                outcome = self.spatial.check(task, agent_set, parent.state)
+                reason, kf = outcome.reason, outcome.keyframes
+        if reason is not None or kf is None:
+            child.status = NodeStatus.PRUNED
+            child.reason = reason or PruneReason(Rule.GRASP, "no key frames")
+            self.stats.pruned[child.reason.rule.value] += 1
+            return child
+        child.keyframes = kf
+        q_post = kf.q_post if self.spatial is not None else None
+        child.state = advance(self.problem, parent.state, task, agent_set, kf.grips, kf.post_pose, q_post)
+        return child

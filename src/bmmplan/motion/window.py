@@ -1,0 +1,251 @@
+"""The motion layer of one window (the paper's layer-2 tree t(i,2)).
+
+For each node of a window's branch, in order: the approach (the arms that must
+take hold of the object move to its grasp key frame, point to point), then the
+carry (the object's motion to its post key frame: point to point while held, or
+the constrained path found by the spatial check). Every path is timed with
+TOPP-RA; consecutive segments meet at rest. Results are cached by their inputs,
+so a branch that differs from an earlier one only in its tail re-plans the tail.
+"""
+
+from __future__ import annotations
+
+import enum
+import hashlib
+import logging
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from bmmplan.assignment.node import KeyFrames, Node
+from bmmplan.assignment.spatial import CheckerCache, SpatialChecker, holding_state
+from bmmplan.assignment.state import WorldState
+from bmmplan.assignment.transition import advance
+from bmmplan.geometry import FloatArray
+from bmmplan.motion.p2p import P2PSettings, plan_p2p
+from bmmplan.motion.result import MotionResult, Trajectory
+from bmmplan.motion.timing import TimingSettings, time_parameterize
+from bmmplan.problem.model import Problem
+from bmmplan.robot.agents import AgentSet
+from bmmplan.robot.collision import CollisionChecker
+from bmmplan.robot.robot import Robot
+
+logger = logging.getLogger(__name__)
+
+
+class SegmentKind(enum.Enum):
+    """What a segment of a task's motion does."""
+
+    APPROACH = "approach"  # move to the object and close on it
+    CARRY = "carry"  # take the object from its pre pose to its post pose
+
+
+@dataclass(frozen=True, eq=False)
+class Segment:
+    """One timed piece of a task's motion.
+
+    Attributes:
+        task: the task it belongs to.
+        kind: approach or carry.
+        agents: the agent set moving (its name).
+        planner: which planner made the path (OMPL name or ``constrained``).
+        trajectory: the timed trajectory, times from 0 [s].
+        state: the world during the segment (what is held, where objects rest).
+    """
+
+    task: str
+    kind: SegmentKind
+    agents: str
+    planner: str
+    trajectory: Trajectory
+    state: WorldState
+
+
+@dataclass(frozen=True, eq=False)
+class WindowPlan:
+    """The motion of one window's branch, or where it failed."""
+
+    ok: bool
+    segments: tuple[Segment, ...]
+    end_state: WorldState
+    failed_task: str | None = None
+    message: str = ""
+
+
+@dataclass(frozen=True)
+class MotionSettings:
+    """Settings of the motion layer: its planners, timing and cache."""
+
+    p2p: P2PSettings = field(default_factory=P2PSettings)
+    timing: TimingSettings = field(default_factory=TimingSettings)
+    cache: bool = True
+
+
+@dataclass
+class MotionStats:
+    """Counts and times of the motion layer's work."""
+
+    p2p_calls: int = 0
+    p2p_failed: int = 0
+    p2p_time_s: float = 0.0
+    timing_calls: int = 0
+    timing_time_s: float = 0.0
+    cache_hits: int = 0
+    keyframe_checks: int = 0
+    keyframe_failed: int = 0
+    keyframe_time_s: float = 0.0
+    windows_planned: int = 0
+    windows_failed: int = 0
+
+
+class WindowPlanner:
+    """Plans the motion of a window's branch."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        problem: Problem,
+        spatial: SpatialChecker,
+        checkers: CheckerCache,
+        settings: MotionSettings,
+        rng: np.random.Generator,
+        *,
+        keyframes_while_planning: bool = False,
+    ) -> None:
+        """Build the planner.
+
+        Args:
+            robot: the robot.
+            problem: the problem.
+            spatial: the spatial check; used for the key frames when
+                ``keyframes_while_planning`` (the baseline has no spatial layer).
+            checkers: shared collision-checker cache.
+            settings: motion settings.
+            rng: source of every planner seed.
+            keyframes_while_planning: find each node's key frames here, from the
+                actual state, instead of taking them from the node.
+        """
+        self.robot = robot
+        self.problem = problem
+        self.spatial = spatial
+        self.checkers = checkers
+        self.settings = settings
+        self.rng = rng
+        self.keyframes_while_planning = keyframes_while_planning
+        self.stats = MotionStats()
+        self._p2p_cache: dict[bytes, MotionResult] = {}
+        self._timing_cache: dict[bytes, Trajectory] = {}
+
+    def plan(self, nodes: tuple[Node, ...], start: WorldState) -> WindowPlan:
+        """Plan the motion of one window's branch from ``start``."""
+        self.stats.windows_planned += 1
+        state = start
+        segments: list[Segment] = []
+        for node in nodes:
+            assert node.task is not None and node.agent_set is not None
+            kf = self._keyframes(node, state)
+            if isinstance(kf, str):
+                return self._fail(segments, state, node.task, kf)
+            if kf.approach:
+                scene = state.scene(
+                    self.problem,
+                    self.robot,
+                    grasping=(self.problem.network.task(node.task).object, frozenset(kf.approach)),
+                )
+                checker = self.checkers.get(scene, state.attachments(self.problem))
+                seg = self._p2p(node, checker, kf.q_start, kf.q_pre, state, SegmentKind.APPROACH)
+                if isinstance(seg, str):
+                    return self._fail(segments, state, node.task, seg)
+                segments.append(seg)
+            carrying = holding_state(self.problem, state, self.problem.network.task(node.task), kf.grips)
+            if kf.path is not None:
+                segments.append(self._timed(node, kf.path, carrying, SegmentKind.CARRY, "constrained"))
+            else:
+                checker = self.checkers.get(
+                    carrying.scene(self.problem, self.robot), carrying.attachments(self.problem)
+                )
+                seg = self._p2p(node, checker, kf.q_pre, kf.q_post, carrying, SegmentKind.CARRY)
+                if isinstance(seg, str):
+                    return self._fail(segments, state, node.task, seg)
+                segments.append(seg)
+            state = self._after(node, kf, state)
+        return WindowPlan(True, tuple(segments), state)
+
+    def _fail(self, segments: list[Segment], state: WorldState, task: str, message: str) -> WindowPlan:
+        self.stats.windows_failed += 1
+        return WindowPlan(False, tuple(segments), state, task, message)
+
+    def _keyframes(self, node: Node, state: WorldState) -> KeyFrames | str:
+        assert node.task is not None and node.agent_set is not None
+        if not self.keyframes_while_planning:
+            assert node.keyframes is not None
+            return node.keyframes
+        t0 = time.perf_counter()
+        self.stats.keyframe_checks += 1
+        outcome = self.spatial.check(self.problem.network.task(node.task), node.agent_set, state)
+        self.stats.keyframe_time_s += time.perf_counter() - t0
+        if outcome.keyframes is None:
+            self.stats.keyframe_failed += 1
+            return f"no key frames: {outcome.reason}"
+        return outcome.keyframes
+
+    def _after(self, node: Node, kf: KeyFrames, state: WorldState) -> WorldState:
+        if not self.keyframes_while_planning:
+            return node.state
+        assert node.task is not None and node.agent_set is not None
+        task = self.problem.network.task(node.task)
+        return advance(self.problem, state, task, node.agent_set, kf.grips, kf.post_pose, kf.q_post)
+
+    def _p2p(
+        self,
+        node: Node,
+        checker: CollisionChecker,
+        q_start: FloatArray,
+        q_goal: FloatArray,
+        state: WorldState,
+        kind: SegmentKind,
+    ) -> Segment | str:
+        assert node.task is not None and node.agent_set is not None
+        agents: AgentSet = node.agent_set
+        key = _key(q_start, q_goal, agents.name, self.checkers.key(checker))
+        result = self._p2p_cache.get(key) if self.settings.cache else None
+        if result is not None:
+            self.stats.cache_hits += 1
+        else:
+            t0 = time.perf_counter()
+            seed = int(self.rng.integers(1, 2**31 - 1))
+            result = plan_p2p(
+                self.robot, checker, q_start, q_goal, agents, self.settings.p2p, np.random.default_rng(seed)
+            )
+            self.stats.p2p_time_s += time.perf_counter() - t0
+            self.stats.p2p_calls += 1
+            if not result.ok:
+                self.stats.p2p_failed += 1
+            if self.settings.cache:
+                self._p2p_cache[key] = result
+        if not result.ok:
+            return f"{kind.value} of {node.task} with {agents.name}: {result.status.value} {result.message}".strip()
+        return self._timed(node, result.path, state, kind, result.planner)
+
+    def _timed(
+        self, node: Node, path: FloatArray, state: WorldState, kind: SegmentKind, planner: str
+    ) -> Segment:
+        assert node.task is not None and node.agent_set is not None
+        key = hashlib.sha1(np.ascontiguousarray(path).tobytes()).digest()
+        traj = self._timing_cache.get(key) if self.settings.cache else None
+        if traj is None:
+            t0 = time.perf_counter()
+            traj = time_parameterize(self.robot, path, self.settings.timing).trajectory
+            self.stats.timing_time_s += time.perf_counter() - t0
+            self.stats.timing_calls += 1
+            self._timing_cache[key] = traj
+        return Segment(node.task, kind, node.agent_set.name, planner, traj, state)
+
+
+def _key(q_start: FloatArray, q_goal: FloatArray, agents: str, checker_key: str) -> bytes:
+    h = hashlib.sha1(np.round(q_start, 10).tobytes())
+    h.update(np.round(q_goal, 10).tobytes())
+    h.update(agents.encode())
+    h.update(checker_key.encode())
+    return h.digest()

@@ -1,0 +1,112 @@
+"""Settings of the search and the parts it is assembled from."""
+
+from __future__ import annotations
+
+import enum
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from bmmplan.assignment.spatial import CheckerCache, SpatialChecker, SpatialSettings
+from bmmplan.assignment.state import WorldState
+from bmmplan.assignment.tree import AssignmentTree
+from bmmplan.motion.window import MotionSettings, WindowPlanner
+from bmmplan.problem.model import Problem
+from bmmplan.robot.agents import ARMS, Agent
+from bmmplan.robot.capability import CapabilityMap, CapabilitySettings
+from bmmplan.robot.ik import ArmIK, IKSettings, NumericalIK
+from bmmplan.robot.robot import Robot
+
+logger = logging.getLogger(__name__)
+
+
+class Mode(enum.Enum):
+    """How the search runs."""
+
+    FULL = "full"  # spatial checks and caching (the paper's method)
+    BASELINE = "baseline"  # task rules only; every failure re-plans from scratch
+    ORACLE = "oracle"  # plan one given assignment: the unavoidable work
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    """Settings of a whole search.
+
+    Attributes:
+        mode: full, baseline or oracle.
+        time_limit: t_max, the overall limit [s].
+        improve_time: after the first plan, keep looking for a faster one this long [s].
+        seed: the seed of every random choice.
+        assignment: for the oracle, (task, agent-set name) pairs to plan.
+        ik: numerical IK settings.
+        spatial: spatial-check settings.
+        motion: motion-layer settings.
+        capability: capability-map settings (``None``: the default map).
+        closed_form_samples: samples of the free joint in closed-form IK.
+    """
+
+    mode: Mode = Mode.FULL
+    time_limit: float = 60.0
+    improve_time: float = 0.0
+    seed: int = 0
+    assignment: tuple[tuple[str, str], ...] = ()
+    ik: IKSettings = field(default_factory=IKSettings)
+    spatial: SpatialSettings = field(default_factory=SpatialSettings)
+    motion: MotionSettings = field(default_factory=MotionSettings)
+    capability: CapabilitySettings | None = None
+    closed_form_samples: int = 16
+
+
+@dataclass
+class Components:
+    """The parts one search is built from (shared by its trees and planners)."""
+
+    start: WorldState
+    motion_start: WorldState
+    spatial: SpatialChecker
+    tree_spatial: SpatialChecker | None
+    motion: WindowPlanner
+    restrict: dict[str, str]
+    trees_built: list[AssignmentTree] = field(default_factory=list)
+
+    def branches(self) -> int:
+        """Complete window branches found so far, all trees together."""
+        return sum(t.stats.branches for t in self.trees_built)
+
+
+def start_configuration(problem: Problem, robot: Robot) -> np.ndarray:
+    """The robot's start: home, with the problem's base pose and arm joints."""
+    q = robot.put(robot.home, Agent.BASE, np.array(problem.start.base, dtype=float))
+    for arm, values in ((Agent.LEFT, problem.start.left), (Agent.RIGHT, problem.start.right)):
+        if values is not None:
+            q = robot.put(q, arm, np.array(values, dtype=float))
+    return q
+
+
+def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -> Components:
+    """Assemble the spatial check, the motion layer and the start state for a search."""
+    rng = np.random.default_rng(settings.seed)
+    ik = NumericalIK(robot, settings.ik)
+    arm_ik = {arm: ArmIK(robot, arm, settings.closed_form_samples) for arm in ARMS}
+    maps = {}
+    if settings.mode is not Mode.BASELINE and settings.spatial.use_capability_map:
+        maps = {arm: CapabilityMap.load_or_build(robot, arm, settings.capability) for arm in ARMS}
+    checkers = CheckerCache(robot, settings.spatial.padding)
+    spatial = SpatialChecker(robot, problem, ik, arm_ik, maps, settings.spatial, rng, checkers)
+    baseline = settings.mode is Mode.BASELINE
+    motion_settings = settings.motion
+    if baseline and motion_settings.cache:
+        motion_settings = MotionSettings(motion_settings.p2p, motion_settings.timing, cache=False)
+    motion = WindowPlanner(
+        robot, problem, spatial, checkers, motion_settings, rng, keyframes_while_planning=baseline
+    )
+    q0 = start_configuration(problem, robot)
+    return Components(
+        start=WorldState.initial(problem, None if baseline else q0),
+        motion_start=WorldState.initial(problem, q0),
+        spatial=spatial,
+        tree_spatial=None if baseline else spatial,
+        motion=motion,
+        restrict=dict(settings.assignment) if settings.mode is Mode.ORACLE else {},
+    )

@@ -58,8 +58,9 @@ class P2PSettings:
         time_per_agent: time limit per moving agent [s]; a call moving k agents
             gets ``k * time_per_agent`` (1 : 2 : 3 for 1, 2, 3 agents).
         simplify: shortcut and smooth the path found (never lengthens it).
-        resolution: longest joint-space step between checked configurations on a
-            straight segment, Euclidean over the moving joints [rad, m].
+        resolution: longest joint-space step between the configurations OMPL checks
+            on a straight segment, Euclidean over the moving joints [rad, m].
+        verify_resolution: the same for the final re-check of the returned path [rad, m].
         base_margin: the base's x, y sampling box extends this far beyond the
             start and goal [m].
         try_direct: first check the straight segment from start to goal and
@@ -71,6 +72,7 @@ class P2PSettings:
     time_per_agent: float = 1.0
     simplify: bool = True
     resolution: float = 0.02
+    verify_resolution: float = 0.005
     base_margin: float = 1.0
     try_direct: bool = True
     seed: int = 1
@@ -168,7 +170,7 @@ def plan_p2p(
 
     Returns:
         The result; on success ``path`` (m, nq) runs from ``q_start`` to ``q_goal``
-        and each straight segment is free at ``settings.resolution``.
+        and each straight segment is free at ``settings.verify_resolution``.
 
     Raises:
         BmmplanError: the goal moves a joint outside ``agents``, or the planner
@@ -199,7 +201,7 @@ def plan_p2p(
         problem = _invalid_reason(robot, checker, q)
         if problem:
             return finish(status, np.empty((0, robot.nq)), f"{what} {problem}")
-    if cfg.try_direct and first_invalid_step(checker, np.array([start, goal]), cfg.resolution) is None:
+    if cfg.try_direct and first_invalid_step(checker, np.array([start, goal]), cfg.verify_resolution) is None:
         return finish(MotionStatus.SUCCESS, np.array([start, goal]), planner="direct")
     seed = int(rng.integers(1, 2**31 - 1)) if rng is not None else max(1, cfg.seed)
     status, message, path = _solve(robot, checker, start, goal, agents, cfg, seed)
@@ -223,7 +225,7 @@ def _invalid_reason(robot: Robot, checker: CollisionChecker, q: FloatArray) -> s
         return f"outside the joint limits of {', '.join(out)}"
     if not checker.is_valid(q):
         pairs = checker.colliding_pairs(q)
-        return "in collision: " + ", ".join(f"{a}-{b}" for a, b in pairs)
+        return "in collision: " + (", ".join(f"{a}-{b}" for a, b in pairs) or "closer than the padding")
     return ""
 
 
@@ -306,7 +308,7 @@ def _solve(
                 candidates.insert(0, smooth)
     for path in candidates:
         path[0], path[-1] = start, goal
-        if first_invalid_step(checker, path, cfg.resolution) is None:
+        if first_invalid_step(checker, path, cfg.verify_resolution) is None:
             return MotionStatus.SUCCESS, "", path
     return MotionStatus.COLLISION, "the path found collides when re-checked densely", np.empty((0, robot.nq))
 

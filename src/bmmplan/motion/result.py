@@ -1,13 +1,16 @@
-"""Result types shared by the motion planners (point-to-point and constrained)."""
+"""Result types of the motion layer: planner results (paths) and timed trajectories."""
 
 from __future__ import annotations
 
 import enum
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray, Pose
+from bmmplan.robot.robot import Robot
 
 
 class MotionStatus(enum.Enum):
@@ -76,3 +79,127 @@ def path_length(path: FloatArray) -> float:
     if p.shape[0] < 2:
         return 0.0
     return float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1)))
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A timed joint trajectory, sampled.
+
+    Attributes:
+        times: sample times from 0, strictly increasing, shape (k,) [s].
+        positions: configurations, shape (k, nq) [rad, m].
+        velocities: joint velocities, shape (k, nq) [rad/s, m/s].
+        accelerations: joint accelerations, shape (k, nq) [rad/s^2, m/s^2].
+    """
+
+    times: FloatArray
+    positions: FloatArray
+    velocities: FloatArray
+    accelerations: FloatArray
+
+    def __post_init__(self) -> None:
+        for name in ("times", "positions", "velocities", "accelerations"):
+            arr = np.array(getattr(self, name), dtype=float)
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+        k = self.times.shape[0]
+        if k == 0 or any(a.shape != self.positions.shape for a in (self.velocities, self.accelerations)):
+            raise BmmplanError("a trajectory needs at least one sample and arrays of equal shape (k, nq)")
+        if self.positions.shape[0] != k or np.any(np.diff(self.times) <= 0.0):
+            raise BmmplanError("trajectory times must be strictly increasing, one per sample")
+
+    @property
+    def duration(self) -> float:
+        """Execution time [s]."""
+        return float(self.times[-1] - self.times[0])
+
+    @property
+    def start(self) -> FloatArray:
+        """The first configuration, shape (nq,)."""
+        return self.positions[0]
+
+    @property
+    def end(self) -> FloatArray:
+        """The last configuration, shape (nq,)."""
+        return self.positions[-1]
+
+    def sample(self, t: float | FloatArray, order: int = 0) -> FloatArray:
+        """Positions (``order`` 0) or velocities (1) at time(s) ``t`` [s], clamped to the trajectory.
+
+        Between samples the trajectory is a cubic Hermite curve through the
+        sampled positions and velocities.
+
+        Returns:
+            shape (nq,) for a scalar ``t``, else (n, nq).
+        """
+        ts = np.clip(np.asarray(t, dtype=float), self.times[0], self.times[-1])
+        if self.times.shape[0] == 1:
+            row = self.positions[0] if order == 0 else np.zeros_like(self.positions[0])
+            return np.array(np.broadcast_to(row, (*ts.shape, row.shape[0])))
+        k = np.clip(np.searchsorted(self.times, ts, side="right") - 1, 0, self.times.shape[0] - 2)
+        h = (self.times[k + 1] - self.times[k])[..., None]
+        u = ((ts - self.times[k])[..., None]) / h
+        p0, p1 = self.positions[k], self.positions[k + 1]
+        m0, m1 = self.velocities[k] * h, self.velocities[k + 1] * h
+        if order == 0:
+            basis = (2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2)
+            return np.asarray(basis[0] * p0 + basis[1] * m0 + basis[2] * p1 + basis[3] * m1)
+        basis = (6 * u**2 - 6 * u, 3 * u**2 - 4 * u + 1, -6 * u**2 + 6 * u, 3 * u**2 - 2 * u)
+        return np.asarray((basis[0] * p0 + basis[1] * m0 + basis[2] * p1 + basis[3] * m1) / h)
+
+    def shifted(self, dt: float) -> Trajectory:
+        """The same motion, ``dt`` seconds later."""
+        return Trajectory(self.times + dt, self.positions, self.velocities, self.accelerations)
+
+    @staticmethod
+    def concatenate(parts: Sequence[Trajectory], tol: float = 1e-6) -> Trajectory:
+        """Play ``parts`` one after the other.
+
+        Raises:
+            BmmplanError: no parts, or a part does not start where the previous one
+                ends (position or velocity differs by more than ``tol``).
+        """
+        if not parts:
+            raise BmmplanError("cannot concatenate zero trajectories")
+        out = [parts[0]]
+        for k, part in enumerate(parts[1:], start=1):
+            prev = out[-1]
+            jump = float(np.max(np.abs(part.positions[0] - prev.positions[-1])))
+            vjump = float(np.max(np.abs(part.velocities[0] - prev.velocities[-1])))
+            if jump > tol or vjump > tol:
+                raise BmmplanError(
+                    f"trajectory {k} starts {jump:.3g} (position) / {vjump:.3g} (velocity) away from "
+                    f"where trajectory {k - 1} ends; they must join without a jump"
+                )
+            if part.times.shape[0] > 1:
+                rest = part.shifted(prev.times[-1] - part.times[0])
+                out.append(
+                    Trajectory(
+                        np.concatenate([prev.times, rest.times[1:]]),
+                        np.vstack([prev.positions, rest.positions[1:]]),
+                        np.vstack([prev.velocities, rest.velocities[1:]]),
+                        np.vstack([prev.accelerations, rest.accelerations[1:]]),
+                    )
+                )
+        return out[-1]
+
+
+def hold(q: FloatArray, duration: float) -> Trajectory:
+    """Stay at ``q`` (shape (nq,)) for ``duration`` [s] (>= 0).
+
+    Raises:
+        BmmplanError: a negative duration.
+    """
+    if duration < 0:
+        raise BmmplanError(f"a hold lasts zero seconds or more, got {duration}")
+    qa = np.asarray(q, dtype=float)
+    times = np.array([0.0, duration]) if duration > 0 else np.array([0.0])
+    zeros = np.zeros((times.shape[0], qa.shape[0]))
+    return Trajectory(times, np.repeat(qa[None, :], times.shape[0], axis=0), zeros, zeros)
+
+
+def limit_ratios(robot: Robot, trajectory: Trajectory) -> tuple[float, float]:
+    """The largest |velocity| / limit and |acceleration| / limit over every sample and joint."""
+    v = np.abs(trajectory.velocities) / robot.velocity_limit
+    a = np.abs(trajectory.accelerations) / robot.acceleration_limit
+    return float(np.max(v)), float(np.max(a))

@@ -1,0 +1,261 @@
+"""Time parameterisation of joint-space paths: TOPP-RA under velocity and acceleration limits.
+
+A path (m, nq) becomes a :class:`Trajectory` that starts and ends at rest. Only
+the joints that move are parameterised; the others stay constant. Every moving
+joint shares one time line, so agents that move together stay synchronised.
+
+TOPP-RA needs a smooth path: the waypoints are first subdivided so that no two
+knots are more than ``knot_spacing`` apart, and a cubic spline is fitted through
+them (on a straight segment the spline is that segment; near a corner it departs
+from the polyline by a small fraction of the knot spacing). When TOPP-RA fails
+(a degenerate path, a solver error) the path is timed piecewise instead, stopping
+at each waypoint with a trapezoidal velocity profile along each straight segment:
+slower, but always valid. Timing never raises on a well-formed path.
+"""
+
+from __future__ import annotations
+
+import enum
+import itertools
+import logging
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import toppra
+import toppra.algorithm as ta
+import toppra.constraint as tc
+from toppra.interpolator import propose_gridpoints
+
+from bmmplan.errors import BmmplanError
+from bmmplan.geometry import FloatArray
+from bmmplan.motion.result import Trajectory, hold, limit_ratios
+from bmmplan.robot.robot import Robot
+
+logger = logging.getLogger(__name__)
+
+__all__ = [
+    "TimingMethod",
+    "TimingResult",
+    "TimingSettings",
+    "TimingStatus",
+    "Trajectory",
+    "hold",
+    "limit_ratios",
+    "time_parameterize",
+]
+
+_SAME = 1e-9  # configurations closer than this [rad, m] are the same
+
+
+class TimingStatus(enum.Enum):
+    """How the timing went."""
+
+    SUCCESS = "success"  # TOPP-RA ran; the faster of its trajectory and stop-and-go is kept
+    FALLBACK = "fallback"  # TOPP-RA failed: stop-and-go only
+
+
+class TimingMethod(enum.Enum):
+    """Which velocity profile the trajectory follows."""
+
+    TOPPRA = "toppra"  # time-optimal along the spline through the waypoints
+    STOP_AND_GO = "stop_and_go"  # rest at every waypoint, trapezoid along each straight segment
+    NONE = "none"  # the path does not move: a zero-length hold
+
+
+@dataclass(frozen=True)
+class TimingSettings:
+    """Settings of the time parameterisation.
+
+    Attributes:
+        velocity_scale: fraction of each joint's velocity limit to use, in (0, 1].
+        acceleration_scale: fraction of each joint's acceleration limit to use, in (0, 1].
+        knot_spacing: longest joint-space distance between spline knots [rad, m].
+        sample_dt: sampling period of the output trajectory [s].
+        max_gridpoints: cap on TOPP-RA's grid size (its cost grows linearly with it).
+    """
+
+    velocity_scale: float = 1.0
+    acceleration_scale: float = 1.0
+    knot_spacing: float = 0.05
+    sample_dt: float = 0.01
+    max_gridpoints: int = 2000
+
+
+@dataclass(frozen=True)
+class TimingResult:
+    """The timed trajectory and how it was made.
+
+    Attributes:
+        status: whether TOPP-RA ran or only the fallback did.
+        method: the profile kept.
+        trajectory: the trajectory over every joint, at rest at both ends.
+        time_s: wall time of the parameterisation [s].
+        message: why the fallback was used (empty otherwise).
+    """
+
+    status: TimingStatus
+    method: TimingMethod
+    trajectory: Trajectory
+    time_s: float
+    message: str = ""
+
+    @property
+    def duration(self) -> float:
+        """Execution time of the trajectory [s]: the cost of a plan."""
+        return self.trajectory.duration
+
+
+def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings | None = None) -> TimingResult:
+    """Time a path under the robot's joint velocity and acceleration limits.
+
+    Args:
+        robot: the robot (its limits).
+        path: configurations, shape (m, nq), m >= 1.
+        settings: timing settings (default: :class:`TimingSettings`).
+
+    Returns:
+        A trajectory through the path, at rest at both ends; joints that do not
+        move along the path stay constant.
+
+    Raises:
+        BmmplanError: the path is not of shape (m, nq) or holds a non-finite number.
+    """
+    cfg = settings or TimingSettings()
+    t0 = time.perf_counter()
+    p = np.asarray(path, dtype=float)
+    if p.ndim != 2 or p.shape[0] == 0 or p.shape[1] != robot.nq or not np.all(np.isfinite(p)):
+        raise BmmplanError(f"a path is a finite array of shape (m >= 1, {robot.nq}), got shape {p.shape}")
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(p, axis=0), axis=1) > _SAME])
+    p = p[keep]
+    moving = np.flatnonzero(np.ptp(p, axis=0) > _SAME)
+    if p.shape[0] < 2 or moving.size == 0:
+        trivial = hold(p[0], 0.0)
+        return TimingResult(TimingStatus.SUCCESS, TimingMethod.NONE, trivial, time.perf_counter() - t0)
+    vlim = robot.velocity_limit[moving] * cfg.velocity_scale
+    alim = robot.acceleration_limit[moving] * cfg.acceleration_scale
+    sub = p[:, moving]
+    status, message = TimingStatus.SUCCESS, ""
+    try:
+        optimal = _toppra(sub, vlim, alim, cfg)
+    except (ValueError, RuntimeError, ArithmeticError, toppra.exceptions.ToppraError) as exc:
+        optimal, message = None, f"TOPP-RA raised {type(exc).__name__}: {exc}"
+    if optimal is None:
+        status, message = TimingStatus.FALLBACK, message or "TOPP-RA found no parameterisation"
+        logger.debug("timing fallback: %s", message)
+    safe = _stop_and_go(sub, vlim, alim, cfg.sample_dt)
+    method, samples = TimingMethod.STOP_AND_GO, safe
+    if optimal is not None:
+        optimal = _within_limits(*optimal, vlim, alim)
+        if optimal[0][-1] <= safe[0][-1]:
+            method, samples = TimingMethod.TOPPRA, optimal
+    trajectory = _full(robot, p, moving, samples)
+    return TimingResult(status, method, trajectory, time.perf_counter() - t0, message)
+
+
+def _full(robot: Robot, path: FloatArray, moving: npt.NDArray[np.intp], samples: Samples) -> Trajectory:
+    """The trajectory over every joint: ``samples`` on the moving ones, the others constant."""
+    times, pos, vel, acc = samples
+    full = np.repeat(path[:1], times.shape[0], axis=0)
+    full[:, moving] = np.clip(pos, robot.lower[moving], robot.upper[moving])
+    full[-1, moving] = path[-1, moving]
+    dvel, dacc = np.zeros_like(full), np.zeros_like(full)
+    dvel[:, moving], dacc[:, moving] = vel, acc
+    dvel[[0, -1]] = 0.0
+    return Trajectory(times, full, dvel, dacc)
+
+
+Samples = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+
+
+def _densify(path: FloatArray, spacing: float) -> FloatArray:
+    """Subdivide each segment evenly so that no two consecutive points are more than ``spacing`` apart."""
+    out = [path[:1]]
+    for a, b in itertools.pairwise(path):
+        n = max(1, math.ceil(float(np.linalg.norm(b - a)) / spacing))
+        out.append(a + np.outer(np.arange(1, n + 1) / n, b - a))
+    return np.vstack(out)
+
+
+def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSettings) -> Samples | None:
+    """TOPP-RA on the moving joints; ``None`` when it finds no parameterisation."""
+    knots = _densify(path, cfg.knot_spacing)
+    ss = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(knots, axis=0), axis=1))])
+    geometric = toppra.SplineInterpolator(ss, knots)
+    gridpoints = np.asarray(
+        propose_gridpoints(geometric, max_err_threshold=1e-4, max_seg_length=cfg.knot_spacing), dtype=float
+    )
+    if gridpoints.shape[0] > cfg.max_gridpoints:
+        gridpoints = np.linspace(0.0, ss[-1], cfg.max_gridpoints)
+    constraints = [
+        tc.JointVelocityConstraint(np.column_stack([-vlim, vlim])),
+        tc.JointAccelerationConstraint(
+            np.column_stack([-alim, alim]), discretization_scheme=tc.DiscretizationType.Interpolation
+        ),
+    ]
+    solver = ta.TOPPRA(constraints, geometric, gridpoints=gridpoints, parametrizer="ParametrizeConstAccel")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        timed = solver.compute_trajectory(0.0, 0.0)
+    if timed is None:
+        return None
+    duration = float(timed.path_interval[1])
+    if not math.isfinite(duration) or duration <= 0.0:
+        return None
+    times = np.linspace(0.0, duration, max(2, math.ceil(duration / cfg.sample_dt) + 1))
+    pos, vel, acc = (np.atleast_2d(np.asarray(timed(times, k), dtype=float)) for k in (0, 1, 2))
+    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel)) and np.all(np.isfinite(acc))):
+        return None
+    return times, pos, vel, acc
+
+
+def _stop_and_go(path: FloatArray, vlim: FloatArray, alim: FloatArray, dt: float) -> Samples:
+    """Rest at every waypoint; along each straight segment a trapezoid (or triangle) in the path parameter."""
+    times, pos, vel, acc = (
+        [np.zeros(1)],
+        [path[:1]],
+        [np.zeros((1, path.shape[1]))],
+        [np.zeros((1, path.shape[1]))],
+    )
+    t_end = 0.0
+    for a, b in itertools.pairwise(path):
+        d = b - a
+        moved = np.abs(d) > _SAME
+        v_max = float(np.min(vlim[moved] / np.abs(d[moved])))
+        a_max = float(np.min(alim[moved] / np.abs(d[moved])))
+        t_acc = min(v_max / a_max, math.sqrt(1.0 / a_max))
+        t_cruise = max(0.0, (1.0 - a_max * t_acc**2) / (a_max * t_acc))
+        total = 2.0 * t_acc + t_cruise
+        t = np.linspace(0.0, total, max(2, math.ceil(total / dt) + 1))[1:]
+        s, sd, sdd = _trapezoid(t, t_acc, t_cruise, a_max)
+        times.append(t_end + t)
+        pos.append(a + np.outer(s, d))
+        vel.append(np.outer(sd, d))
+        acc.append(np.outer(sdd, d))
+        t_end += total
+    return np.concatenate(times), np.vstack(pos), np.vstack(vel), np.vstack(acc)
+
+
+def _trapezoid(t: FloatArray, t_acc: float, t_cruise: float, a_max: float) -> tuple[FloatArray, ...]:
+    """Path parameter s(t) in [0, 1], its rate and its acceleration for a trapezoidal profile."""
+    total = 2.0 * t_acc + t_cruise
+    peak = a_max * t_acc
+    up, down = t < t_acc, t > t_acc + t_cruise
+    tau = total - t
+    s = np.where(up, 0.5 * a_max * t**2, 0.5 * a_max * t_acc**2 + peak * (t - t_acc))
+    s = np.where(down, 1.0 - 0.5 * a_max * tau**2, s)
+    sd = np.where(up, a_max * t, np.where(down, a_max * tau, peak))
+    sdd = np.where(up, a_max, np.where(down, -a_max, 0.0))
+    return np.clip(s, 0.0, 1.0), sd, sdd
+
+
+def _within_limits(
+    times: FloatArray, pos: FloatArray, vel: FloatArray, acc: FloatArray, vlim: FloatArray, alim: FloatArray
+) -> Samples:
+    """Slow the whole trajectory down uniformly where a sample exceeds a limit (TOPP-RA grid effects)."""
+    ratio = max(1.0, float(np.max(np.abs(vel) / vlim)), math.sqrt(float(np.max(np.abs(acc) / alim))))
+    if ratio <= 1.0:
+        return times, pos, vel, acc
+    logger.debug("timing: stretching the trajectory by %.4f to respect the limits at every sample", ratio)
+    return times * ratio, pos, vel / ratio, acc / ratio**2

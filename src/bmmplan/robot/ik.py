@@ -1,0 +1,457 @@
+"""Inverse kinematics: closed form for one arm (EAIK), numerical over any agent set.
+
+:class:`ArmIK` solves one 7-joint arm in closed form: one joint is fixed at
+samples over its range and EAIK solves the remaining 6R chain exactly.
+:class:`NumericalIK` follows the paper's strategy for sets with several agents:
+a few local solves from different seeds without any collision cost, a collision
+check of each result, then one solve with a collision cost.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from eaik.IK_HP import HPRobot
+
+from bmmplan.geometry import FloatArray
+from bmmplan.robot.agents import Agent
+from bmmplan.robot.base_placement import RandomSeeds, SeedSource
+from bmmplan.robot.ik_numeric import (
+    CollisionResidual,
+    IKInputError,
+    IKResult,
+    IKSettings,
+    IKStage,
+    IKStatus,
+    LocalSolve,
+    LocalSolver,
+    check_request,
+    revolute_mask,
+)
+from bmmplan.robot.robot import Robot
+
+if TYPE_CHECKING:
+    from bmmplan.robot.agents import AgentSet
+    from bmmplan.robot.collision import CollisionChecker
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["ArmIK", "IKInputError", "IKResult", "IKSettings", "IKStage", "IKStatus", "NumericalIK"]
+
+
+_FALLBACK_LOGGED: set[tuple[str, Agent]] = set()
+EXACT_TOLERANCE = 1e-10  # [m] and rotation-matrix entries: closed-form answers are exact to ~1e-15
+
+
+class ArmIK:
+    """Closed-form IK of one arm: a free joint sampled over its range, EAIK for the 6R rest.
+
+    Targets are world poses of the arm's end-effector frame; the mount pose (and so
+    the base) is taken from the configuration passed in. Where EAIK finds no
+    decomposition for the arm (or the arm is not a plain revolute chain), every
+    call goes to :class:`NumericalIK` instead, and that is logged once.
+    """
+
+    def __init__(self, robot: Robot, arm: Agent, free_samples: int = 16) -> None:
+        """Build the solver.
+
+        Args:
+            robot: the robot.
+            arm: ``Agent.LEFT`` or ``Agent.RIGHT``.
+            free_samples: values of the free joint, spread evenly over its range.
+
+        Raises:
+            IKInputError: ``arm`` is the base.
+        """
+        if not arm.is_arm:
+            raise IKInputError("closed-form IK is for an arm (left or right), not the base")
+        self.robot = robot
+        self.arm = arm
+        self.free_samples = free_samples
+        self._idx = np.asarray(robot.indices(arm))
+        self._lower, self._upper = robot.lower[self._idx], robot.upper[self._idx]
+        self._data = robot.model.createData()
+        self._mount = robot.model.getFrameId(robot.mount_frames[arm])
+        # EAIK answers in (-pi, pi]: joints whose range leaves that interval need whole-turn shifts
+        self._shift = revolute_mask(robot)[self._idx] & ((self._lower < -np.pi) | (self._upper > np.pi))
+        chain = arm_chain(robot, arm, self._data)
+        self.free_joint: int | None = None
+        self._solvers: list[HPRobot] = []
+        self.free_values: FloatArray = np.zeros(0)
+        if chain is not None:
+            self._chain = chain
+            self._ee_rotation_inv = chain.ee_rotation.T
+            self._build(chain.axes, chain.offsets)
+        self._fallback: NumericalIK | None = None
+        if not self._solvers:
+            key = (robot.model_hash, arm)
+            if key not in _FALLBACK_LOGGED:
+                _FALLBACK_LOGGED.add(key)
+                logger.warning("EAIK has no decomposition for the %s arm: using numerical IK", arm.value)
+            self._fallback = NumericalIK(robot)
+
+    @property
+    def closed_form(self) -> bool:
+        """True when EAIK solves this arm (False: numerical fallback)."""
+        return bool(self._solvers)
+
+    def _build(self, axes: FloatArray, offsets: FloatArray) -> None:
+        n = len(axes)
+        if n == 6:
+            bot = HPRobot(axes, offsets)
+            if bot.hasKnownDecomposition():
+                self._solvers = [bot]
+            return
+        if n != 7:
+            return
+        for free in (2, 1, 3, 4, 0, 5, 6):
+            if HPRobot(axes, offsets, fixed_axes=[(free, 0.1)]).hasKnownDecomposition():
+                self.free_joint = free
+                break
+        if self.free_joint is None:
+            return
+        lo, hi = self._lower[self.free_joint], self._upper[self.free_joint]
+        count = max(self.free_samples, 1)
+        self.free_values = np.linspace(lo, hi, count + 2)[1:-1] if count > 1 else np.array([0.5 * (lo + hi)])
+        self._solvers = [
+            HPRobot(axes, offsets, fixed_axes=[(self.free_joint, float(v))]) for v in self.free_values
+        ]
+
+    def to_mount(self, q: FloatArray, target: pin.SE3) -> FloatArray:
+        """The target in the arm's mount frame at ``q``, as a 4x4 matrix."""
+        pin.framesForwardKinematics(self.robot.model, self._data, np.asarray(q, dtype=float))
+        return np.asarray(self._data.oMf[self._mount].actInv(target).homogeneous)
+
+    def solve_in_mount(self, pose: FloatArray) -> FloatArray:
+        """Every exact solution within limits for an end-effector pose in the mount frame.
+
+        Args:
+            pose: 4x4 homogeneous matrix, the end-effector frame in the mount frame.
+
+        Returns:
+            Arm joint vectors, shape (k, dof); k = 0 when unreachable.
+        """
+        goal = np.array(pose, dtype=float)
+        goal[:3, :3] = goal[:3, :3] @ self._ee_rotation_inv
+        found, least_squares = [], []
+        for bot in self._solvers:
+            sol = bot.IK(goal)
+            found.append(sol.Q)
+            least_squares.append(sol.is_LS)
+        if not found:
+            return np.zeros((0, len(self._idx)))
+        sols = np.concatenate(found)[~np.concatenate(least_squares).astype(bool)]
+        return self._exact(self._within_limits(sols), goal)
+
+    def reachable_in_mount(self, poses: FloatArray) -> np.ndarray:
+        """For many mount-frame poses (n, 4, 4): True where any exact solution is within limits."""
+        goals = np.array(poses, dtype=float)
+        goals[:, :3, :3] = goals[:, :3, :3] @ self._ee_rotation_inv
+        found = np.zeros(len(goals), dtype=bool)
+        for bot in self._solvers:
+            todo = np.flatnonzero(~found)
+            if not len(todo):
+                break
+            for k, sol in zip(todo, bot.IK_batched(list(goals[todo]), 1), strict=True):
+                sols = sol.Q[~np.asarray(sol.is_LS, dtype=bool)]
+                found[k] = len(sols) > 0 and len(self._within_limits(sols)) > 0
+        return found
+
+    def _within_limits(self, sols: FloatArray) -> FloatArray:
+        """Revolute joints shifted by whole turns into their range; rows still outside dropped."""
+        lo, hi = self._lower, self._upper
+        if self._shift.any():
+            sols = np.where(self._shift, lo + np.mod(sols - lo, 2.0 * np.pi), sols)
+        return sols[np.all((sols >= lo) & (sols <= hi), axis=1)]
+
+    def _exact(self, sols: FloatArray, goal: FloatArray) -> FloatArray:
+        """Rows whose forward kinematics meets ``goal`` (EAIK's frame) to ``EXACT_TOLERANCE``.
+
+        EAIK very rarely (a few in 10^5) returns a near miss not flagged least-squares.
+        """
+        if not len(sols):
+            return sols
+        fk = self._solvers[0].fwdKin
+        reached = np.stack([fk(row) for row in sols])
+        return sols[np.abs(reached - goal).max(axis=(1, 2)) <= EXACT_TOLERANCE]
+
+    def solve_all(self, q: FloatArray, target: pin.SE3) -> FloatArray:
+        """Every solution within limits, shape (k, dof), for a world target; base and mount from ``q``."""
+        if self._fallback is not None:
+            res = self._fallback.solve(q, self.robot.agent_set(frozenset({self.arm})), {self.arm: target})
+            return self.robot.take(res.q, self.arm)[None, :] if res.ok else np.zeros((0, len(self._idx)))
+        return self.solve_in_mount(self.to_mount(q, target))
+
+    def solve(self, q: FloatArray, target: pin.SE3, checker: CollisionChecker | None = None) -> IKResult:
+        """The solution nearest to ``q``'s arm joints (collision-free when a checker is given).
+
+        Args:
+            q: current full configuration, shape (nq,); only the arm's joints change.
+            target: world pose of the arm's end effector.
+            checker: collision checker for the whole robot at the candidate.
+
+        Returns:
+            ``SUCCESS`` at stage ``CLOSED_FORM``, else ``UNREACHABLE`` or ``IN_COLLISION``
+            (``q`` then the input, or the nearest colliding candidate).
+        """
+        t0 = time.perf_counter()
+        q0 = np.asarray(q, dtype=float)
+        if self._fallback is not None:
+            return self._fallback.solve(
+                q0, self.robot.agent_set(frozenset({self.arm})), {self.arm: target}, checker
+            )
+        sols = self.solve_all(q0, target)
+        order = np.argsort(np.linalg.norm(sols - q0[self._idx], axis=1))
+        candidates = [self.robot.put(q0, self.arm, sols[k]) for k in order]
+        status, chosen = IKStatus.UNREACHABLE, q0
+        for cand in candidates:
+            if checker is None or checker.is_valid(cand):
+                status, chosen = IKStatus.SUCCESS, cand
+                break
+        pair = None
+        if status is not IKStatus.SUCCESS and candidates:
+            status, chosen = IKStatus.IN_COLLISION, candidates[0]
+            pairs = checker.colliding_pairs(chosen) if checker is not None else []
+            pair = pairs[0] if pairs else None
+        pos, rot = pose_errors(self.robot.ee_pose(chosen, self.arm), target)
+        stage = IKStage.CLOSED_FORM if status is IKStatus.SUCCESS else IKStage.NONE
+        return IKResult(
+            status, chosen, stage, pos, rot, 0, time.perf_counter() - t0, pair, len(self._solvers)
+        )
+
+
+@dataclass(frozen=True)
+class _FirstStage:
+    valid: LocalSolve | None
+    best: LocalSolve
+    colliding: LocalSolve | None
+    iterations: int
+    tried: int
+
+
+class NumericalIK:
+    """Numerical IK over an agent set, with one or two end-effector targets."""
+
+    def __init__(
+        self, robot: Robot, settings: IKSettings | None = None, *, seeder: SeedSource | None = None
+    ) -> None:
+        """Build the solver.
+
+        Args:
+            robot: the robot.
+            settings: solver settings (default: ``IKSettings()``).
+            seeder: where first-stage seeds come from (default: :class:`RandomSeeds`);
+                :class:`~bmmplan.robot.base_placement.MapSeeds` seeds the base from
+                inverse capability maps.
+        """
+        self.robot = robot
+        self.settings = settings or IKSettings()
+        self.seeder: SeedSource = seeder or RandomSeeds(robot, self.settings.base_radius)
+        self.local = LocalSolver(robot, self.settings)
+        self._rng = np.random.default_rng(self.settings.seed)
+
+    def refine(self, q_seed: FloatArray, agents: AgentSet, targets: Mapping[Agent, pin.SE3]) -> IKResult:
+        """One local solve from ``q_seed``: no random seeds, no collision check.
+
+        Args:
+            q_seed: full configuration to start from, shape (nq,).
+            agents: the joints that may move.
+            targets: world pose of each end effector to reach.
+
+        Returns:
+            ``SUCCESS`` (stage ``SEEDS``) when converged, else ``UNREACHABLE`` with the closest ``q``.
+
+        Raises:
+            IKInputError: no target, or a target the agent set cannot move.
+        """
+        t0 = time.perf_counter()
+        check_request(agents, targets)
+        local = self.local.solve(np.asarray(q_seed, dtype=float), agents, targets)
+        if local.converged:
+            return _result(IKStatus.SUCCESS, local, IKStage.SEEDS, local.iterations, t0, 1)
+        return _result(IKStatus.UNREACHABLE, local, IKStage.NONE, local.iterations, t0, 1)
+
+    def solve(
+        self,
+        q_start: FloatArray,
+        agents: AgentSet,
+        targets: Mapping[Agent, pin.SE3],
+        checker: CollisionChecker | None = None,
+        rng: np.random.Generator | None = None,
+    ) -> IKResult:
+        """The paper's three-stage IK: seeds, collision check, one collision-aware solve.
+
+        Args:
+            q_start: full configuration, shape (nq,); the first seed, and the value of
+                every joint outside ``agents``.
+            agents: the joints that may move.
+            targets: world pose of each end effector to reach.
+            checker: collision checker; without one, the first converged local solve wins.
+            rng: random generator for the seeds (default: the solver's own, seeded from settings).
+
+        Returns:
+            The result; an unreachable or colliding target is a status, not an exception.
+
+        Raises:
+            IKInputError: no target, or a target the agent set cannot move.
+        """
+        t0 = time.perf_counter()
+        check_request(agents, targets)
+        q0 = np.asarray(q_start, dtype=float)
+        first = self._first_stage(q0, agents, targets, checker, rng if rng is not None else self._rng)
+        its, tried = first.iterations, first.tried
+        if first.valid is not None:
+            return _result(IKStatus.SUCCESS, first.valid, IKStage.SEEDS, its, t0, tried)
+        if checker is None:
+            return _result(IKStatus.UNREACHABLE, first.best, IKStage.NONE, its, t0, tried)
+        start = first.colliding or first.best
+        term = CollisionResidual(self.robot, checker, self.settings)
+        aware = self.local.solve(start.q, agents, targets, term, self.settings.collision_iterations)
+        its += aware.iterations
+        if not aware.converged:  # the hinge may trade pose accuracy for clearance: polish without it
+            aware = self.local.solve(aware.q, agents, targets)
+            its += aware.iterations
+        if aware.converged and checker.is_valid(aware.q):
+            return _result(IKStatus.SUCCESS, aware, IKStage.COLLISION_AWARE, its, t0, tried + 1)
+        if first.colliding is None:
+            return _result(IKStatus.UNREACHABLE, first.best, IKStage.NONE, its, t0, tried + 1)
+        pairs = checker.colliding_pairs(first.colliding.q)
+        result = _result(IKStatus.IN_COLLISION, first.colliding, IKStage.NONE, its, t0, tried + 1)
+        return replace(result, colliding_pair=pairs[0] if pairs else None)
+
+    def _first_stage(
+        self,
+        q0: FloatArray,
+        agents: AgentSet,
+        targets: Mapping[Agent, pin.SE3],
+        checker: CollisionChecker | None,
+        rng: np.random.Generator,
+    ) -> _FirstStage:
+        """Local solves from ``q0``, then from the seeder's seeds (drawn only when ``q0`` fails)."""
+        n = max(self.settings.seeds, 1)
+        seeds: FloatArray = q0[None, :]
+        best: LocalSolve | None = None
+        colliding: LocalSolve | None = None
+        iterations = k = 0
+        while k < len(seeds):
+            local = self.local.solve(seeds[k], agents, targets)
+            iterations += local.iterations
+            k += 1
+            if best is None or _score(local) < _score(best):
+                best = local
+            if local.converged:
+                if checker is None or checker.is_valid(local.q):
+                    return _FirstStage(local, local, colliding, iterations, k)
+                colliding = colliding or local
+            if k == 1 and n > 1:
+                seeds = np.vstack([seeds, self.seeder.seeds(q0, agents, targets, rng, n - 1)])
+        assert best is not None
+        return _FirstStage(None, best, colliding, iterations, k)
+
+
+def _score(local: LocalSolve) -> float:
+    return local.position_error + 0.2 * local.rotation_error
+
+
+def _result(
+    status: IKStatus, local: LocalSolve, stage: IKStage, iterations: int, t0: float, seeds: int
+) -> IKResult:
+    return IKResult(
+        status,
+        local.q,
+        stage,
+        local.position_error,
+        local.rotation_error,
+        iterations,
+        time.perf_counter() - t0,
+        seeds_tried=seeds,
+    )
+
+
+def pose_errors(actual: pin.SE3, target: pin.SE3) -> tuple[float, float]:
+    """Position [m] and rotation [rad] distance between two poses."""
+    diff = actual.actInv(target)
+    return float(np.linalg.norm(diff.translation)), float(np.linalg.norm(pin.log3(diff.rotation)))
+
+
+@dataclass(frozen=True)
+class ArmChain:
+    """An arm as a product of exponentials, in its mount frame at zero joint angles.
+
+    Attributes:
+        axes: joint axis directions, shape (dof, 3).
+        offsets: from the mount to joint 1, between joints, and from the last joint
+            to the end effector, shape (dof + 1, 3) [m].
+        ee_rotation: the end effector's orientation at zero angles, shape (3, 3).
+    """
+
+    axes: FloatArray
+    offsets: FloatArray
+    ee_rotation: FloatArray
+
+    def forward(self, qs: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """End-effector rotations (n, 3, 3) and positions (n, 3) in the mount frame for joints (n, dof)."""
+        qs = np.atleast_2d(np.asarray(qs, dtype=float))
+        n = len(qs)
+        sines, versines = np.sin(qs), 1.0 - np.cos(qs)
+        rot = np.empty((n, 3, 3))
+        rot[:] = np.eye(3)
+        pos = np.zeros((n, 3))
+        for k, axis in enumerate(self.axes):
+            flat = rot.reshape(-1, 3)
+            pos += (flat @ self.offsets[k]).reshape(n, 3)
+            skew = np.array(pin.skew(axis))
+            # Rodrigues: R exp(K q) = R + sin(q) R K + (1 - cos(q)) R K^2
+            r_k, r_k2 = (flat @ skew).reshape(n, 3, 3), (flat @ (skew @ skew)).reshape(n, 3, 3)
+            r_k *= sines[:, k, None, None]
+            r_k2 *= versines[:, k, None, None]
+            rot += r_k
+            rot += r_k2
+        pos += (rot.reshape(-1, 3) @ self.offsets[-1]).reshape(n, 3)
+        return (rot.reshape(-1, 3) @ self.ee_rotation).reshape(n, 3, 3), pos
+
+    def matrices(self, qs: FloatArray) -> FloatArray:
+        """End-effector poses in the mount frame as 4x4 matrices, (n, dof) -> (n, 4, 4)."""
+        rot, pos = self.forward(qs)
+        out = np.zeros((len(rot), 4, 4))
+        out[:, :3, :3] = rot
+        out[:, :3, 3] = pos
+        out[:, 3, 3] = 1.0
+        return out
+
+
+_AXIS_COLUMN = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
+
+
+def arm_chain(robot: Robot, arm: Agent, data: pin.Data) -> ArmChain | None:
+    """The arm's axes and offsets, or None when it is not a serial chain of X/Y/Z revolute joints."""
+    model = robot.model
+    by_q = {model.joints[j].idx_q: j for j in range(1, model.njoints)}
+    joints = [by_q[i] for i in robot.indices(arm)]
+    mount = model.frames[model.getFrameId(robot.mount_frames[arm])]
+    ee = model.frames[model.getFrameId(robot.ee_frames[arm])]
+    parents = [mount.parentJoint, *joints[:-1]]
+    if (
+        any(model.parents[j] != p for j, p in zip(joints, parents, strict=True))
+        or ee.parentJoint != joints[-1]
+    ):
+        return None
+    if any(model.joints[j].shortname() not in _AXIS_COLUMN for j in joints):
+        return None
+    q = robot.put(robot.home, arm, np.zeros(len(joints)))
+    pin.framesForwardKinematics(model, data, q)
+    m_inv = data.oMf[model.getFrameId(robot.mount_frames[arm])].inverse()
+    axes, origins = [], []
+    for j in joints:
+        frame = m_inv * data.oMi[j]
+        axes.append(frame.rotation[:, _AXIS_COLUMN[model.joints[j].shortname()]])
+        origins.append(frame.translation)
+    end = m_inv * data.oMf[model.getFrameId(robot.ee_frames[arm])]
+    points = np.vstack([np.zeros(3), *origins, end.translation])
+    return ArmChain(np.array(axes), np.diff(points, axis=0), np.array(end.rotation))

@@ -215,8 +215,13 @@ class _Follower:
 
     def run(self) -> MotionResult:
         start = self.path[0]
-        if not self.robot.within_limits(start) or not self.checker.is_valid(start):
-            return self._result(MotionStatus.INVALID_START, "the start is in collision or outside the limits")
+        if not self.robot.within_limits(start):
+            return self._result(MotionStatus.INVALID_START, "the start is outside the joint limits")
+        if not self.checker.is_valid(start):
+            pairs = ", ".join(f"{a}-{b}" for a, b in self.checker.colliding_pairs(start))
+            return self._result(
+                MotionStatus.INVALID_START, f"the start is in collision: {pairs or 'padding'}"
+            )
         err = _errors(self.robot, start, self.request.targets(0.0))
         if err[0] > self.cfg.start_tolerance or err[1] > 10.0 * self.cfg.start_tolerance:
             message = f"the start does not hold the object as gripped at s = 0 (error {err[0]:.4f} m, {err[1]:.4f} rad)"

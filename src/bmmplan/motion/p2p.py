@@ -57,7 +57,10 @@ class P2PSettings:
         planner: an OMPL geometric planner's class name (see :func:`planner_names`).
         time_per_agent: time limit per moving agent [s]; a call moving k agents
             gets ``k * time_per_agent`` (1 : 2 : 3 for 1, 2, 3 agents).
-        simplify: shortcut and smooth the path found (never lengthens it).
+        simplify: shortcut the path found (a shortcut path that came out longer
+            would be dropped for the raw one).
+        smooth_steps: passes of OMPL's collision-checked B-spline corner rounding
+            after the shortcuts (0: none); rounder corners time faster.
         resolution: longest joint-space step between the configurations OMPL checks
             on a straight segment, Euclidean over the moving joints [rad, m].
         verify_resolution: the same for the final re-check of the returned path [rad, m].
@@ -71,6 +74,7 @@ class P2PSettings:
     planner: str = "RRTConnect"
     time_per_agent: float = 1.0
     simplify: bool = True
+    smooth_steps: int = 4
     resolution: float = 0.02
     verify_resolution: float = 0.005
     base_margin: float = 1.0
@@ -303,6 +307,8 @@ def _solve(
         candidates = [raw]
         if cfg.simplify:
             setup.simplifySolution()
+            if cfg.smooth_steps > 0:
+                setup.getPathSimplifier().smoothBSpline(setup.getSolutionPath(), cfg.smooth_steps)
             smooth = _extract(setup.getSolutionPath(), start, idx)
             if path_length(smooth) <= path_length(raw) + 1e-12:
                 candidates.insert(0, smooth)

@@ -4,13 +4,16 @@ A path (m, nq) becomes a :class:`Trajectory` that starts and ends at rest. Only
 the joints that move are parameterised; the others stay constant. Every moving
 joint shares one time line, so agents that move together stay synchronised.
 
-TOPP-RA needs a smooth path: the waypoints are first subdivided so that no two
-knots are more than ``knot_spacing`` apart, and a cubic spline is fitted through
-them (on a straight segment the spline is that segment; near a corner it departs
-from the polyline by a small fraction of the knot spacing). When TOPP-RA fails
-(a degenerate path, a solver error) the path is timed piecewise instead, stopping
-at each waypoint with a trapezoidal velocity profile along each straight segment:
-slower, but always valid. Timing never raises on a well-formed path.
+TOPP-RA needs a smooth path: the waypoints are subdivided so that no two knots
+are more than ``knot_spacing`` apart, and a cubic spline is fitted through them
+(on a straight segment the spline is that segment; near a corner it departs from
+the polyline by a small fraction of the knot spacing). Along a polyline with
+sharp corners, a trajectory that follows the segments must stop at each corner,
+so the path is also timed "stop and go" (rest at every waypoint, a trapezoid per
+segment) and the faster of the two is kept: TOPP-RA wins on dense, smooth paths
+(constrained motions, OMPL paths after B-spline smoothing), stop-and-go on a few
+straight segments. When TOPP-RA fails (a degenerate path, a solver error) the
+stop-and-go profile is used: timing never raises on a well-formed path.
 """
 
 from __future__ import annotations
@@ -27,7 +30,6 @@ import numpy.typing as npt
 import toppra
 import toppra.algorithm as ta
 import toppra.constraint as tc
-from toppra.interpolator import propose_gridpoints
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
@@ -79,7 +81,7 @@ class TimingSettings:
 
     velocity_scale: float = 1.0
     acceleration_scale: float = 1.0
-    knot_spacing: float = 0.05
+    knot_spacing: float = 0.1
     sample_dt: float = 0.01
     max_gridpoints: int = 2000
 
@@ -184,9 +186,8 @@ def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSet
     knots = _densify(path, cfg.knot_spacing)
     ss = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(knots, axis=0), axis=1))])
     geometric = toppra.SplineInterpolator(ss, knots)
-    gridpoints = np.asarray(
-        propose_gridpoints(geometric, max_err_threshold=1e-4, max_seg_length=cfg.knot_spacing), dtype=float
-    )
+    # the knots and the midpoints between them: the spline's curvature lives at the knots
+    gridpoints = np.sort(np.concatenate([ss, 0.5 * (ss[:-1] + ss[1:])]))
     if gridpoints.shape[0] > cfg.max_gridpoints:
         gridpoints = np.linspace(0.0, ss[-1], cfg.max_gridpoints)
     constraints = [

@@ -196,13 +196,15 @@ def explain(error: Any) -> tuple[str, str, str]:
     kind, ctx, got = error["type"], error.get("ctx") or {}, _got(error.get("input"))
     field = field_path(tuple(error["loc"]))
     if kind == "unknown_key":
-        return (f"{field}.{ctx['key']}" if field else ctx["key"]), error["msg"], "one of the known keys"
+        key = ctx["name"]
+        return (f"{field}.{key}" if field else key), error["msg"], "one of the known keys"
     if kind == "missing":
         return field, "required key is missing", _EXPECTED[kind]
     if kind in _EXPECTED:
         return field, f"expected {_EXPECTED[kind]}, got {got}", _EXPECTED[kind]
     if kind == "greater_than":
-        return field, f"expected a number > {ctx['gt']}, got {got}", f"a number > {ctx['gt']}"
+        expected = "a positive number" if ctx["gt"] == 0 else f"a number > {ctx['gt']}"
+        return field, f"expected {expected}, got {got}", expected
     if kind == "literal_error":
         return field, f"expected {ctx['expected']}, got {got}", str(ctx["expected"])
     if kind == "too_short":

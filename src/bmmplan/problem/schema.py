@@ -49,9 +49,9 @@ def _pose_check(values: list[float]) -> list[float]:
         if abs(norm - 1.0) > QUATERNION_TOLERANCE:
             raise PydanticCustomError(
                 "quaternion_norm",
-                "the quaternion (qx qy qz qw) has norm {norm:.4g}; expected a unit quaternion "
+                "the quaternion (qx qy qz qw) has norm {norm}; expected a unit quaternion "
                 "(norm within {tol} of 1, which is then normalised)",
-                {"norm": norm, "tol": QUATERNION_TOLERANCE},
+                {"norm": f"{norm:.4g}", "tol": str(QUATERNION_TOLERANCE)},
             )
     return values
 
@@ -122,8 +122,8 @@ class FileModel(BaseModel):
                     hint = f"did you mean {close[0]!r}? " if close else ""
                     raise PydanticCustomError(
                         "unknown_key",
-                        "unknown key {key!r}; {hint}known keys: {known}",
-                        {"key": str(key), "hint": hint, "known": ", ".join(known)},
+                        "unknown key {key}; {hint}known keys: {known}",
+                        {"key": repr(str(key)), "name": str(key), "hint": hint, "known": ", ".join(known)},
                     )
         return data
 

@@ -1,0 +1,4 @@
+name: broken
+tasks:
+  - name: a
+    object: [board

@@ -1,0 +1,4 @@
+name: twice
+robot: bmm17
+name: again
+tasks: []

@@ -5,6 +5,7 @@ from __future__ import annotations
 import enum
 import logging
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -14,9 +15,11 @@ from bmmplan.assignment.tree import AssignmentTree
 from bmmplan.motion.window import MotionSettings, WindowPlanner
 from bmmplan.problem.model import Problem
 from bmmplan.robot.agents import ARMS, Agent
-from bmmplan.robot.capability import CapabilityMap, CapabilitySettings
 from bmmplan.robot.ik import ArmIK, IKSettings, NumericalIK
 from bmmplan.robot.robot import Robot
+
+if TYPE_CHECKING:
+    from bmmplan.robot.capability import CapabilitySettings
 
 logger = logging.getLogger(__name__)
 
@@ -91,6 +94,8 @@ def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -
     arm_ik = {arm: ArmIK(robot, arm, settings.closed_form_samples) for arm in ARMS}
     maps = {}
     if settings.mode is not Mode.BASELINE and settings.spatial.use_capability_map:
+        from bmmplan.robot.capability import CapabilityMap
+
         maps = {arm: CapabilityMap.load_or_build(robot, arm, settings.capability) for arm in ARMS}
     checkers = CheckerCache(robot, settings.spatial.padding)
     spatial = SpatialChecker(robot, problem, ik, arm_ik, maps, settings.spatial, rng, checkers)

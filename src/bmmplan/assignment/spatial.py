@@ -16,6 +16,7 @@ import time
 from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -32,11 +33,13 @@ from bmmplan.motion.constrained import (
 )
 from bmmplan.problem.model import Grasp, MotionKind, Problem, TaskSpec
 from bmmplan.robot.agents import Agent, AgentSet
-from bmmplan.robot.capability import CapabilityMap
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import ArmIK, IKResult, IKStatus, NumericalIK
 from bmmplan.robot.robot import Robot
 from bmmplan.robot.scene import Attachment, Scene
+
+if TYPE_CHECKING:
+    from bmmplan.robot.capability import CapabilityMap
 
 logger = logging.getLogger(__name__)
 
@@ -50,6 +53,8 @@ class SpatialSettings:
         pre_tolerance: how far [m] / [rad] the object may be from a listed pre pose.
         padding: collision safety margin [m].
         carry_lift: a free two-arm carry lifts the object this high before travelling [m].
+        lookahead_seeds: base poses tried for a container task whose embedded tasks
+            would otherwise be out of the free arm's reach.
         constrained: settings of the constrained-path follower.
     """
 
@@ -57,6 +62,7 @@ class SpatialSettings:
     pre_tolerance: float = 1e-3
     padding: float = 0.0
     carry_lift: float = 0.1
+    lookahead_seeds: int = 12
     constrained: ConstrainedSettings = field(default_factory=ConstrainedSettings)
 
 
@@ -208,7 +214,9 @@ class SpatialChecker:
         if task.motion is MotionKind.FREE and len(grips) == 1:
             first: PruneReason | None = None
             for post in task.post:
-                result = self._ik(q_pre, agent_set, grip_targets(post, grips), checker)
+                result = self._ik_with_lookahead(
+                    task, q_pre, agent_set, grip_targets(post, grips), grips, checker
+                )
                 if not isinstance(result, PruneReason):
                     return SpatialOutcome(KeyFrames(q0, q_pre, result, grips, approach, pre_pose, post), None)
                 first = first or result
@@ -260,6 +268,51 @@ class SpatialChecker:
                 frames = (pre, pre.translated(0, 0, lift), post.translated(0, 0, lift), post)
                 out.append((post, ConstrainedRequest.carry(frames, hold)))
         return out
+
+    def _ik_with_lookahead(
+        self,
+        task: TaskSpec,
+        q: FloatArray,
+        agent_set: AgentSet,
+        targets: Mapping[Agent, Pose],
+        grips: tuple[tuple[Agent, Grasp], ...],
+        checker: CollisionChecker,
+    ) -> FloatArray | PruneReason:
+        """IK for the post key frame; a container moving the base must also leave its
+        embedded tasks within reach of the free arm, so other base poses are tried."""
+        result = self._ik(q, agent_set, targets, checker)
+        if isinstance(result, PruneReason) or not agent_set.has_base or self._lookahead(task, grips, result):
+            return result
+        se3 = {a: t.to_se3() for a, t in targets.items()}
+        for seed in self.numeric.seeder.seeds(q, agent_set, se3, self.rng, self.settings.lookahead_seeds):
+            again = self._ik(seed, agent_set, targets, checker)
+            if not isinstance(again, PruneReason) and self._lookahead(task, grips, again):
+                return again
+        embedded = ", ".join(self.problem.network.embedded_in(task.name))
+        return PruneReason(Rule.IK, f"no base pose from which {embedded} stays within reach of the free arm")
+
+    def _lookahead(self, task: TaskSpec, grips: tuple[tuple[Agent, Grasp], ...], q: FloatArray) -> bool:
+        """True when every task embedded in ``task`` has a reachable post pose for the free arm."""
+        holding = {a for a, _ in grips}
+        free = [a for a in (Agent.LEFT, Agent.RIGHT) if a not in holding]
+        for name in self.problem.network.embedded_in(task.name):
+            emb = self.problem.network.task(name)
+            obj = self.problem.object(emb.object)
+            if not any(
+                self._reachable(arm, q, (post * g.object_to_ee).to_se3())
+                for arm in free
+                for post in emb.post
+                for g in obj.grasps_for(arm)
+            ):
+                return False
+        return True
+
+    def _reachable(self, arm: Agent, q: FloatArray, target: pin.SE3) -> bool:
+        if arm in self.capability:
+            self.stats.capmap_queries += 1
+            return bool(self.capability[arm].query_world(q, [target])[0][0])
+        self.stats.closed_form_calls += 1
+        return len(self.arm_ik[arm].solve_all(q, target)) > 0
 
     def _ik(
         self,

@@ -9,8 +9,8 @@ import pytest
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import Pose
-from bmmplan.motion.p2p import P2PSettings, first_invalid_step, plan_p2p, planner_names
-from bmmplan.motion.result import MotionStatus, path_length
+from bmmplan.motion.p2p import P2PSettings, plan_p2p, planner_names
+from bmmplan.motion.result import MotionStatus, first_invalid_step, path_length
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot

@@ -1,1 +1,41 @@
-"""bmmplan.motion."""
+"""The motion layer: point-to-point planning, constrained motion, time parameterisation."""
+
+from bmmplan.motion.constrained import (
+    ConstrainedRequest,
+    ConstrainedSettings,
+    ConstraintKind,
+    plan_constrained,
+)
+from bmmplan.motion.p2p import P2PSettings, plan_p2p, planner_names
+from bmmplan.motion.result import (
+    MotionResult,
+    MotionStatus,
+    Trajectory,
+    first_invalid_step,
+    hold,
+    limit_ratios,
+    path_length,
+)
+from bmmplan.motion.timing import TimingMethod, TimingResult, TimingSettings, TimingStatus, time_parameterize
+
+__all__ = [
+    "ConstrainedRequest",
+    "ConstrainedSettings",
+    "ConstraintKind",
+    "MotionResult",
+    "MotionStatus",
+    "P2PSettings",
+    "TimingMethod",
+    "TimingResult",
+    "TimingSettings",
+    "TimingStatus",
+    "Trajectory",
+    "first_invalid_step",
+    "hold",
+    "limit_ratios",
+    "path_length",
+    "plan_constrained",
+    "plan_p2p",
+    "planner_names",
+    "time_parameterize",
+]

@@ -34,8 +34,7 @@ import pinocchio as pin
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray, Pose, interpolate, pose_distance
-from bmmplan.motion.p2p import first_invalid_step
-from bmmplan.motion.result import MotionResult, MotionStatus
+from bmmplan.motion.result import MotionResult, MotionStatus, first_invalid_step
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import NumericalIK

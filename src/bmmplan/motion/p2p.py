@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import contextlib
 import logging
-import math
 import os
 import tempfile
 import time
@@ -39,7 +38,7 @@ import ompl.util as ou
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
-from bmmplan.motion.result import MotionResult, MotionStatus, path_length
+from bmmplan.motion.result import MotionResult, MotionStatus, first_invalid_step, path_length
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot
@@ -87,33 +86,6 @@ def planner_names() -> tuple[str, ...]:
     return tuple(
         n for n in dir(og) if isinstance(getattr(og, n), type) and issubclass(getattr(og, n), ob.Planner)
     )
-
-
-def first_invalid_step(
-    checker: CollisionChecker, path: FloatArray, resolution: float
-) -> tuple[int, FloatArray] | None:
-    """The first colliding configuration on a path's straight segments, densely re-checked.
-
-    Args:
-        checker: the collision checker.
-        path: configurations, shape (m, nq); the segments between them are straight.
-        resolution: longest Euclidean step between checked configurations [rad, m].
-
-    Returns:
-        ``(segment index, colliding configuration)``, or ``None`` when the whole
-        path is free (the first waypoint included).
-    """
-    p = np.atleast_2d(np.asarray(path, dtype=float))
-    if not checker.is_valid(p[0]):
-        return 0, p[0]
-    for k in range(p.shape[0] - 1):
-        a, b = p[k], p[k + 1]
-        n = max(1, math.ceil(float(np.linalg.norm(b - a)) / resolution))
-        for s in np.arange(1, n + 1) / n:
-            q = a + s * (b - a)
-            if not checker.is_valid(q):
-                return k, q
-    return None
 
 
 @contextlib.contextmanager

@@ -1,8 +1,9 @@
-"""Result types of the motion layer: planner results (paths) and timed trajectories."""
+"""Result types of the motion layer (planner results, timed trajectories) and path helpers."""
 
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -10,6 +11,7 @@ import numpy as np
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray, Pose
+from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot
 
 
@@ -79,6 +81,33 @@ def path_length(path: FloatArray) -> float:
     if p.shape[0] < 2:
         return 0.0
     return float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1)))
+
+
+def first_invalid_step(
+    checker: CollisionChecker, path: FloatArray, resolution: float
+) -> tuple[int, FloatArray] | None:
+    """The first colliding configuration on a path's straight segments, densely re-checked.
+
+    Args:
+        checker: the collision checker.
+        path: configurations, shape (m, nq); the segments between them are straight.
+        resolution: longest Euclidean step between checked configurations [rad, m].
+
+    Returns:
+        ``(segment index, colliding configuration)``, or ``None`` when the whole
+        path is free (the first waypoint included).
+    """
+    p = np.atleast_2d(np.asarray(path, dtype=float))
+    if not checker.is_valid(p[0]):
+        return 0, p[0]
+    for k in range(p.shape[0] - 1):
+        a, b = p[k], p[k + 1]
+        n = max(1, math.ceil(float(np.linalg.norm(b - a)) / resolution))
+        for s in np.arange(1, n + 1) / n:
+            q = a + s * (b - a)
+            if not checker.is_valid(q):
+                return k, q
+    return None
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,8 @@
 # Temporal windows: {pick_part, pick_tool}, then {hold_part, attach_part}.
 # World frame: z up, the floor at z = 0. The robot starts at the origin facing +x,
 # its shoulders 1.14 m high and 1.9 m from the table's near edge: out of the arms'
-# reach (about 1 m), so the first tasks need the base.
+# reach (about 1 m), so the first tasks need the base. The gripper's fingers are
+# 9 cm apart: the board (6 cm wide) and the drill (7 cm) fit between them.
 name: fig2_network
 description: Paper Fig. 2 - pick a board and a drill, hold the board on a wall and drill it.
 robot: bmm17
@@ -26,21 +27,21 @@ scene:
       pose: [1.75, 1.55, 1.0, 0.0, 0.0, 0.0]
 
 objects:
-  - name: board                  # lies on the table, overhanging its near edge by 5 cm
-    shape: {type: box, size: [0.30, 0.20, 0.03]}
-    pose: [2.10, 0.30, 0.765, 0.0, 0.0, 0.0]
-    grasps:                      # at the overhanging edge: approach along +x, fingers close on the faces
-      - name: edge_a
-        pose: [-0.125, -0.05, 0.0, 0.5, 0.5, 0.5, 0.5]
-      - name: edge_b
-        pose: [-0.125, 0.05, 0.0, 0.5, 0.5, 0.5, 0.5]
-  - name: drill                  # stands on the table, its axis along z
+  - name: board                  # a plank lying on the table, its long axis along x
+    shape: {type: box, size: [0.40, 0.06, 0.03]}
+    pose: [2.15, 0.30, 0.765, 0.0, 0.0, 0.0]
+    grasps:                      # from above its top face, near either end; the fingers (the
+      - name: end_a              # gripper's y axis) close across the plank's 6 cm width
+        pose: [-0.13, 0.0, 0.01, 0.0, 3.141592653589793, 0.0]
+      - name: end_b
+        pose: [0.13, 0.0, 0.01, 0.0, 3.141592653589793, 0.0]
+  - name: drill                  # stands on the table, its axis (and tip) along z
     shape: {type: cylinder, radius: 0.035, length: 0.22}
     pose: [2.15, -0.30, 0.86, 0.0, 0.0, 0.0]
     grasps:
-      - name: handle_x           # approach along the drill's x axis
+      - name: handle_x           # around the handle, approaching along the drill's x axis
         pose: [0.0, 0.0, 0.03, 0.0, 1.5707963267948966, 0.0]
-      - name: handle_y           # approach along the drill's y axis
+      - name: handle_y           # around the handle, approaching along the drill's y axis
         pose: [0.0, 0.0, 0.03, -0.5, -0.5, -0.5, 0.5]
 
 tasks:
@@ -48,8 +49,8 @@ tasks:
     object: board
     agents: {type: manipulator, count: 1}
     post: &board_up              # lifted 15 cm, or lifted and drawn back 10 cm
-      - [2.10, 0.30, 0.915, 0.0, 0.0, 0.0]
-      - [2.00, 0.30, 0.915, 0.0, 0.0, 0.0]
+      - [2.15, 0.30, 0.915, 0.0, 0.0, 0.0]
+      - [2.05, 0.30, 0.915, 0.0, 0.0, 0.0]
   - name: pick_tool
     object: drill
     post: &drill_up
@@ -57,14 +58,14 @@ tasks:
   - name: hold_part              # takes the board over from pick_part and holds it on the wall
     object: board
     pre: *board_up
-    post:                        # flat on the wall: the board's z axis points away from the wall
-      - [1.60, 1.485, 1.10, 1.5707963267948966, 0.0, 0.0]
+    post:                        # flat on the wall, 1 m high: the board's z axis points away from it
+      - [1.60, 1.485, 1.0, 1.5707963267948966, 0.0, 0.0]
     hold: true                   # keeps holding while attach_part runs
-  - name: attach_part            # the drill's tip on the board, its axis into the wall
+  - name: attach_part            # the drill's tip on the board's middle, its axis into the wall
     object: drill
     pre: *drill_up
     post:
-      - [1.70, 1.36, 1.10, -1.5707963267948966, 0.0, 0.0]
+      - [1.60, 1.36, 1.0, -1.5707963267948966, 0.0, 0.0]
 
 relations:
   - {type: immediacy, from: pick_part, to: hold_part}

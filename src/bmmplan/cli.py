@@ -167,3 +167,13 @@ def _problem_tables(prob: Problem, windows: tuple[Window, ...]) -> tuple[Table, 
 def main() -> None:
     """Entry point of the ``bmmplan`` command."""
     app()
+
+
+def _register() -> None:
+    from bmmplan.cli_solve import scenarios, solve
+
+    app.command()(solve)
+    app.command()(scenarios)
+
+
+_register()

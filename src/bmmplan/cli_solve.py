@@ -1,0 +1,172 @@
+"""The ``solve`` and ``scenarios`` commands (registered on the app in :mod:`bmmplan.cli`)."""
+
+from __future__ import annotations
+
+import enum
+import logging
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+from rich.live import Live
+from rich.table import Table
+from rich.text import Text
+
+from bmmplan.errors import BmmplanError
+from bmmplan.problem.loading import load_problem
+from bmmplan.problem.model import Problem
+from bmmplan.robot.robot import Robot
+from bmmplan.scenarios import scenario_description, scenario_names, scenario_path
+from bmmplan.search_result import ProgressEvent, SearchResult
+
+if TYPE_CHECKING:
+    from bmmplan.assignment.spatial import SpatialSettings
+
+logger = logging.getLogger(__name__)
+
+
+class ModeChoice(enum.StrEnum):
+    """Search modes offered on the command line."""
+
+    full = "full"
+    baseline = "baseline"
+
+
+def resolve_problem(spec: str) -> Problem:
+    """A problem from a file path, or from a built-in scenario's name.
+
+    Raises:
+        BmmplanError: a bad file, or neither a file nor a scenario name.
+    """
+    path = Path(spec)
+    if path.exists() or path.suffix in (".yaml", ".yml", ".json"):
+        return load_problem(path)
+    return load_problem(scenario_path(spec))
+
+
+def robot_for(problem: Problem) -> Robot:
+    """The problem's robot: a built-in name or an agents file."""
+    if Path(problem.robot).suffix in (".yaml", ".yml"):
+        return Robot.load(problem.robot)
+    return Robot.builtin(problem.robot)
+
+
+def scenarios() -> None:
+    """List the built-in scenarios: their names, then a short description of each."""
+    from bmmplan.cli import console
+
+    names = scenario_names()
+    for name in names:
+        console.print(name, highlight=False)
+    console.print()
+    for name in names:
+        console.print(f"[bold]{name}[/]: {scenario_description(name)}", highlight=False)
+
+
+def solve(
+    problem: Annotated[
+        str, typer.Argument(help="A problem file, or a built-in scenario name.")
+    ] = "attach_board",
+    out: Annotated[Path, typer.Option("--out", help="Where the outputs go.")] = Path("bmmplan-out"),
+    seed: Annotated[int, typer.Option("--seed", help="Seed of every random choice.")] = 0,
+    time_limit: Annotated[float, typer.Option("--time-limit", help="Overall limit t_max [s].")] = 60.0,
+    mode: Annotated[
+        ModeChoice,
+        typer.Option("--mode", help="full: the paper's method; baseline: no spatial checks, no caching."),
+    ] = ModeChoice.full,
+    improve: Annotated[
+        float, typer.Option("--improve", help="After the first plan, look for a faster one this long [s].")
+    ] = 0.0,
+    no_viz: Annotated[
+        bool, typer.Option("--no-viz", help="Write solution.json and trajectory.csv only.")
+    ] = False,
+) -> None:
+    """Assign agents, sequence the tasks and plan every agent's trajectory."""
+    from bmmplan.cli import console, fail
+
+    if time_limit <= 0:
+        raise fail(f"--time-limit: expected a positive number of seconds, got {time_limit}")
+    try:
+        prob = resolve_problem(problem)
+        robot = robot_for(prob)
+    except BmmplanError as exc:
+        raise fail(str(exc)) from None
+    from bmmplan.search import TwoLayerSearch
+    from bmmplan.search_setup import Mode, SearchSettings
+
+    settings = SearchSettings(mode=Mode(mode.value), time_limit=time_limit, improve_time=improve, seed=seed, spatial=_spatial())
+    console.print(
+        f"[bold]{prob.name}[/]: {len(prob.network.tasks)} tasks, mode {mode.value}, seed {seed}, t_max {time_limit:g} s"
+    )
+    t0 = time.perf_counter()
+    status = Text("preparing (capability maps, IK)...")
+    with Live(status, console=console, refresh_per_second=8, transient=True) as live:
+
+        def progress(event: ProgressEvent) -> None:
+            what = {"branch": "assigning", "motion": "planning motion", "plan": "plan found"}[event.kind]
+            line = (
+                f"{time.perf_counter() - t0:6.1f} s  window {event.window + 1}  {what}  "
+                f"branches {event.branches}  planner calls {event.planner_calls}"
+            )
+            if event.kind == "plan":
+                line += f"  cost {event.cost:.1f} s"
+            live.update(Text(line))
+
+        try:
+            search = TwoLayerSearch(prob, robot, settings, progress=progress)
+            live.update(Text("searching..."))
+            result = search.run()
+        except BmmplanError as exc:
+            raise fail(str(exc)) from None
+    paths = _write(result, prob, robot, out, mode.value, seed, no_viz)
+    _report(result, paths)
+    if not result.solved:
+        raise typer.Exit(1)
+
+
+def _spatial() -> SpatialSettings:
+    """Spatial settings: the capability map only where its module is installed."""
+    import importlib.util
+
+    from bmmplan.assignment.spatial import SpatialSettings
+
+    return SpatialSettings(use_capability_map=importlib.util.find_spec("bmmplan.robot.capability") is not None)
+
+
+def _write(
+    result: SearchResult, prob: Problem, robot: Robot, out: Path, mode: str, seed: int, no_viz: bool
+) -> list[Path]:
+    from bmmplan.solution import solution_dict, write_solution
+
+    data = solution_dict(result, prob, robot, mode, seed)
+    paths = write_solution(data, out)
+    if not no_viz:
+        from bmmplan.viz import write_views
+
+        paths += write_views(data, prob, robot, out)
+    return paths
+
+
+def _report(result: SearchResult, paths: list[Path]) -> None:
+    from bmmplan.cli import console
+
+    st = result.stats
+    if result.plan is not None:
+        table = Table(title=f"plan: execution time {result.plan.cost:.2f} s")
+        for col in ("task", "agent set", "start [s]", "end [s]", "duration [s]"):
+            table.add_column(col, justify="left" if col in ("task", "agent set") else "right")
+        for r in result.plan.schedule:
+            table.add_row(r.task, r.agents, f"{r.start:.2f}", f"{r.end:.2f}", f"{r.duration:.2f}")
+        console.print(table)
+        console.print(
+            f"first plan after {result.first_plan_s:.2f} s; search {result.elapsed_s:.2f} s; "
+            f"planner calls {st['planner_calls']} ({st['p2p_failed']} failed); IK calls {st['ik_calls']}; "
+            f"nodes {st['nodes_generated']} ({sum(st['nodes_pruned'].values())} pruned); cache hits {st['cache_hits']}"
+        )
+    else:
+        console.print(f"[bold red]no plan[/] ({result.status.value} after {result.elapsed_s:.1f} s). Why:")
+        assert result.report is not None
+        for line in result.report.lines():
+            console.print(f"  {line}", highlight=False)
+    console.print("outputs: " + ", ".join(str(p) for p in paths), highlight=False)

@@ -115,7 +115,7 @@ class Trajectory:
     """A timed joint trajectory, sampled.
 
     Attributes:
-        times: sample times from 0, strictly increasing, shape (k,) [s].
+        times: sample times, strictly increasing, shape (k,) [s] (from 0 unless shifted).
         positions: configurations, shape (k, nq) [rad, m].
         velocities: joint velocities, shape (k, nq) [rad/s, m/s].
         accelerations: joint accelerations, shape (k, nq) [rad/s^2, m/s^2].

@@ -53,9 +53,10 @@ def test_fig2_loads_as_written(fig2_path: Path) -> None:
     assert [r.kind for r in p.network.relations] == [RelationKind.IMMEDIACY, RelationKind.PRECEDENCE, RelationKind.CONCURRENCE]  # fmt: skip
     assert p.network.immediate_successor("pick_part") == "hold_part"
     assert p.network.embedded_in("hold_part") == ("attach_part",)
-    assert p.object("board").shape == Box((0.30, 0.20, 0.03))
+    assert p.object("board").shape == Box((0.40, 0.06, 0.03))
     assert p.object("drill").shape == Cylinder(0.035, 0.22)
     assert [g.name for g in p.object("drill").grasps] == ["handle_x", "handle_y"]
+    assert [g.name for g in p.object("board").grasps] == ["end_a", "end_b"]
     assert p.network.task("hold_part").pre == p.network.task("pick_part").post  # the YAML anchor
     assert p.network.task("hold_part").hold and not p.network.task("pick_part").hold
     assert p.start.base == (0.0, 0.0, 0.0) and p.start.left is None and p.start.right is None

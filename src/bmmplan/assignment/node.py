@@ -64,8 +64,11 @@ class KeyFrames:
         approach: arms that must move to the object and close on it first.
         pre_pose: the object's world pose at the start.
         post_pose: the object's world pose at the end.
-        path: for constrained tasks, the joint path from ``q_pre`` to ``q_post``,
-            shape (m, nq), found by following the object's prescribed path.
+        path: for constrained tasks, the joint path to ``q_post``, shape (m, nq),
+            found by following the object's prescribed path; it starts at
+            ``q_via`` when there is one, else at ``q_pre``.
+        q_via: for key-frame tasks, the configuration at the first key frame,
+            reached point to point from ``q_pre`` before the straight lines.
     """
 
     q_start: FloatArray
@@ -76,6 +79,7 @@ class KeyFrames:
     pre_pose: Pose
     post_pose: Pose
     path: FloatArray | None = None
+    q_via: FloatArray | None = None
 
 
 @dataclass(eq=False)

@@ -222,16 +222,23 @@ class SpatialChecker:
                 first = first or result
             return SpatialOutcome(None, first)
         first = None
-        for post, request in self._requests(task, pre_pose, grips, q_pre):
+        q_via: FloatArray | None = None
+        if task.motion is MotionKind.KEYFRAMES:  # free to the first key frame, then straight lines
+            via = self._ik(q_pre, agent_set, grip_targets(task.keyframes[0], grips), checker)
+            if isinstance(via, PruneReason):
+                return SpatialOutcome(None, via)
+            q_via = via
+        q_follow = q_pre if q_via is None else q_via
+        for post, request in self._requests(task, pre_pose, grips, q_follow):
             if request is None:  # held still with the base staying: nothing moves
                 kf = KeyFrames(q0, q_pre, q_pre, grips, approach, pre_pose, post, q_pre[None, :])
                 return SpatialOutcome(kf, None)
             self.stats.follow_calls += 1
             res = plan_constrained(
-                self.robot, checker, self.numeric, q_pre, agent_set, request, self.settings.constrained
+                self.robot, checker, self.numeric, q_follow, agent_set, request, self.settings.constrained
             )
             if res.ok:
-                kf = KeyFrames(q0, q_pre, res.path[-1], grips, approach, pre_pose, post, res.path)
+                kf = KeyFrames(q0, q_pre, res.path[-1], grips, approach, pre_pose, post, res.path, q_via)
                 return SpatialOutcome(kf, None)
             first = first or PruneReason(
                 Rule.CONSTRAINED, f"{task.motion.value} path: {res.message}", res.failed_pose
@@ -253,7 +260,7 @@ class SpatialChecker:
             if task.motion is MotionKind.LINEAR:
                 out.append((post, ConstrainedRequest.line(pre, post, hold)))
             elif task.motion is MotionKind.KEYFRAMES:
-                frames = (pre, *task.keyframes, post)
+                frames = (*task.keyframes, post)
                 kind = ConstraintKind.CARRY if len(hold) == 2 else ConstraintKind.KEY_FRAMES
                 out.append(
                     (

@@ -159,6 +159,14 @@ class WindowPlanner:
                     return self._fail(segments, state, node.task, seg)
                 segments.append(seg)
             carrying = holding_state(self.problem, state, self.problem.network.task(node.task), kf.grips)
+            if kf.q_via is not None:
+                checker = self.checkers.get(
+                    carrying.scene(self.problem, self.robot), carrying.attachments(self.problem)
+                )
+                seg = self._p2p(node, checker, kf.q_pre, kf.q_via, carrying, SegmentKind.CARRY)
+                if isinstance(seg, str):
+                    return self._fail(segments, state, node.task, seg)
+                segments.append(seg)
             if kf.path is not None:
                 segments.append(self._timed(node, kf.path, carrying, SegmentKind.CARRY, "constrained"))
             else:

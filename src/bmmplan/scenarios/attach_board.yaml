@@ -50,7 +50,11 @@ tasks:
     hold: true
   - name: attach_part
     object: drill
-    # the bit 3 mm from the board's face, at the right half of the board, pointing into the wall
+    # free to 10 cm in front of the hole, then straight in: the bit 3 mm from
+    # the board's face, at the right half of the board, pointing into the wall
+    motion: keyframes
+    keyframes:
+      - [1.62, 1.774, 1.0, -1.570796, -1.570796, 0]
     post:
       - [1.62, 1.874, 1.0, -1.570796, -1.570796, 0]
 relations:

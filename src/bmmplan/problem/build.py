@@ -131,23 +131,24 @@ class _Context:
                 f"unknown built-in robot {value!r}; built-in robots: {', '.join(BUILTIN_ROBOTS)}",
                 "a built-in robot name or the path of an agents YAML file",
             )
-        path = (self.base_dir / value).resolve()
-        if not path.is_file():
-            raise self.error(
-                "robot", f"agents file not found: {path}", "an agents YAML file, relative to the problem file"
-            )
+        return self.file(value, "robot", "agents file")
+
+    def file(self, value: str, field: str, what: str) -> str:
+        """The absolute path of an existing file named relative to the problem file."""
+        expected = f"an existing {what}, relative to the problem file"
+        try:
+            path = (self.base_dir / value).resolve()
+            found = path.is_file()
+        except (OSError, ValueError) as exc:  # a name too long, a NUL character
+            raise self.error(field, f"not a usable file name: {exc}", expected) from None
+        if not found:
+            raise self.error(field, f"{what} not found: {path}", expected)
         return str(path)
 
     def shape(self, spec: ShapeSpec, field: str) -> Shape:
         if isinstance(spec, MeshSpec):
-            path = (self.base_dir / spec.path).resolve()
-            if not path.is_file():
-                raise self.error(
-                    f"{field}.path",
-                    f"mesh file not found: {path}",
-                    "a mesh file, relative to the problem file",
-                )
-            return Mesh(str(path), (spec.scale[0], spec.scale[1], spec.scale[2]))
+            path = self.file(spec.path, f"{field}.path", "mesh file")
+            return Mesh(path, (spec.scale[0], spec.scale[1], spec.scale[2]))
         if spec.type == "box":
             return Box((spec.size[0], spec.size[1], spec.size[2]))
         if spec.type == "cylinder":

@@ -94,6 +94,8 @@ def _parse(text: str, source: str) -> dict[str, Any]:
     if source.lower().endswith(".json"):
         try:
             raw = json.loads(text, object_pairs_hook=_unique_pairs)
+        except RecursionError:
+            raise ProblemError("not valid JSON: nested too deeply", source=source) from None
         except json.JSONDecodeError as exc:
             raise ProblemError(
                 f"not valid JSON: line {exc.lineno}, column {exc.colno}: {exc.msg}", source=source
@@ -108,7 +110,10 @@ def _parse(text: str, source: str) -> dict[str, Any]:
                 f"not valid YAML: {where}{exc.problem or exc.context}", source=source
             ) from None
         except yaml.YAMLError as exc:
-            raise ProblemError(f"not valid YAML: {exc}", source=source) from None
+            problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+            raise ProblemError(f"not valid YAML: {problem}", source=source) from None
+        except RecursionError:
+            raise ProblemError("not valid YAML: nested too deeply", source=source) from None
     if raw is None:
         raise ProblemError("the file has no content; expected a mapping with at least 'tasks'", source=source)
     if not isinstance(raw, dict):

@@ -70,6 +70,8 @@ def load_problem(path: str | Path) -> Problem:
         raise ProblemError(f"cannot read the file: {exc.strerror}", source=source) from None
     except UnicodeDecodeError:
         raise ProblemError("not UTF-8 text; expected YAML or JSON", source=source) from None
+    except ValueError as exc:  # a NUL character in the name
+        raise ProblemError(f"not a usable file name: {exc}", source=source) from None
     return load_problem_text(text, source, base_dir=p.resolve().parent)
 
 

@@ -193,6 +193,12 @@ def _chain(edges: list[Edge]) -> str:
 
 def _check_order(network: TaskNetwork, source: str) -> None:
     edges = ordering_edges(network)
+    _check_cycle(network, edges, source)
+    _check_container_order(network, edges, source)
+    _check_group_cycle(network, edges, source)
+
+
+def _check_cycle(network: TaskNetwork, edges: list[Edge], source: str) -> None:
     cycle = _find_cycle(network.names, edges)
     if cycle:
         raise _err(
@@ -201,6 +207,9 @@ def _check_order(network: TaskNetwork, source: str) -> None:
             f"cycle in the task order: {_chain(cycle)}",
             "no cycle of precedence and immediacy relations",
         )
+
+
+def _check_container_order(network: TaskNetwork, edges: list[Edge], source: str) -> None:
     for i, rel in enumerate(network.relations):
         if rel.kind is not RelationKind.CONCURRENCE:
             continue
@@ -218,6 +227,9 @@ def _check_order(network: TaskNetwork, source: str) -> None:
                     f"{c!r} contains {e!r}, but {subject} {what}: {_chain(path)}",
                     "no precedence or immediacy path between a container and its embedded task",
                 )
+
+
+def _check_group_cycle(network: TaskNetwork, edges: list[Edge], source: str) -> None:
     group = groups(network)
     between = [(group[a], group[b], i) for a, b, i in edges if group[a] != group[b]]
     cycle = _find_cycle(tuple(dict.fromkeys(group.values())), between)
@@ -226,7 +238,9 @@ def _check_order(network: TaskNetwork, source: str) -> None:
             f"{network.relations[i].first} -> {network.relations[i].second} (relations[{i}])"
             for *_, i in cycle
         )
-        shared = "; ".join(f"{c} contains {', '.join(network.embedded_in(c))}" for c, *_ in cycle)
+        shared = "; ".join(
+            f"{c} contains {', '.join(network.embedded_in(c))}" for c, *_ in cycle if network.embedded_in(c)
+        )
         raise _err(
             source,
             f"relations[{cycle[-1][2]}]",

@@ -2,7 +2,7 @@
 
 Only the file's shape is checked here: types, counts, signs, finite numbers and
 unknown keys. Names that refer to each other are checked by
-:mod:`bmmplan.problem.loading`, the task network by :mod:`bmmplan.problem.windows`.
+:mod:`bmmplan.problem.build`, the task network by :mod:`bmmplan.problem.network`.
 Every model forbids unknown keys and names the known ones in its error.
 """
 

@@ -69,6 +69,8 @@ class KeyFrames:
             ``q_via`` when there is one, else at ``q_pre``.
         q_via: for key-frame tasks, the configuration at the first key frame,
             reached point to point from ``q_pre`` before the straight lines.
+        approach_agents: the agents moving during the approach, when fewer than
+            the node's set (arms reaching for an object others already hold).
     """
 
     q_start: FloatArray
@@ -80,6 +82,7 @@ class KeyFrames:
     post_pose: Pose
     path: FloatArray | None = None
     q_via: FloatArray | None = None
+    approach_agents: AgentSet | None = None
 
 
 @dataclass(eq=False)

@@ -10,11 +10,12 @@ the node's end key frame is the one the motion layer will reach.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import logging
 import time
 from collections import Counter
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -183,22 +184,67 @@ class SpatialChecker:
         grips: tuple[tuple[Agent, Grasp], ...],
         pre_pose: Pose,
     ) -> SpatialOutcome:
+        """Key frames for one grip; with the base, other base poses are tried until
+        the look-ahead holds (the next tasks stay within reach of the free arm)."""
+        q0 = np.asarray(state.q, dtype=float)
+        outcome = self._try_from(task, agent_set, state, grips, pre_pose, q0)
+        kf = outcome.keyframes
+        if kf is None or not agent_set.has_base or self._lookahead(task, kf):
+            return outcome
+        approach_set = kf.approach_agents or agent_set
+        if kf.approach and approach_set.has_base:
+            targets = {
+                a: t.to_se3() for a, t in grip_targets(pre_pose, grips).items() if a in approach_set.agents
+            }
+            guided = self._guided_seed(q0, approach_set, targets, self._lookahead_targets(task, kf))
+            seeds = self.numeric.seeder.seeds(
+                q0, approach_set, targets, self.rng, self.settings.lookahead_seeds
+            )
+            for seed in [g for g in (guided,) if g is not None] + list(seeds):
+                again = self._try_from(task, agent_set, state, grips, pre_pose, seed)
+                if again.keyframes is not None and self._lookahead(task, again.keyframes):
+                    return dataclasses.replace(
+                        again, keyframes=dataclasses.replace(again.keyframes, q_start=q0)
+                    )
+        return SpatialOutcome(
+            None,
+            PruneReason(
+                Rule.IK, f"no base pose from which {self._next_names(task)} stay within reach of the free arm"
+            ),
+        )
+
+    def _try_from(
+        self,
+        task: TaskSpec,
+        agent_set: AgentSet,
+        state: WorldState,
+        grips: tuple[tuple[Agent, Grasp], ...],
+        pre_pose: Pose,
+        seed: FloatArray,
+    ) -> SpatialOutcome:
         q0 = np.asarray(state.q, dtype=float)
         holding = state.holding(task.object)
         held = holding.arms if holding else frozenset()
         approach = tuple(a for a, _ in grips if a not in held)
         q_pre = q0
+        # An object some arms already hold stays put while the others reach for it:
+        # only the approaching arms move then.
+        approach_set = self.robot.agent_set(frozenset(approach)) if held and approach else agent_set
         if approach:
             scene = state.scene(self.problem, self.robot, grasping=(task.object, frozenset(approach)))
             checker = self.checkers.get(scene, state.attachments(self.problem))
-            targets = grip_targets(pre_pose, grips)
-            result = self._ik(q0, agent_set, targets, checker)
+            targets = {a: t for a, t in grip_targets(pre_pose, grips).items() if a in approach_set.agents}
+            result = self._ik(seed, approach_set, targets, checker)
             if isinstance(result, PruneReason):
                 return SpatialOutcome(None, result)
             q_pre = result
         moving = holding_state(self.problem, state, task, grips)
         checker = self.checkers.get(moving.scene(self.problem, self.robot), moving.attachments(self.problem))
-        return self._post(task, agent_set, q0, q_pre, grips, approach, pre_pose, checker)
+        outcome = self._post(task, agent_set, q0, q_pre, grips, approach, pre_pose, checker)
+        if outcome.keyframes is not None and held and approach:
+            kf = dataclasses.replace(outcome.keyframes, approach_agents=approach_set)
+            return SpatialOutcome(kf, None)
+        return outcome
 
     def _post(
         self,
@@ -214,8 +260,12 @@ class SpatialChecker:
         if task.motion is MotionKind.FREE and len(grips) == 1:
             first: PruneReason | None = None
             for post in task.post:
+
+                def frames(q: FloatArray, post: Pose = post) -> KeyFrames:
+                    return KeyFrames(q0, q_pre, q, grips, approach, pre_pose, post)
+
                 result = self._ik_with_lookahead(
-                    task, q_pre, agent_set, grip_targets(post, grips), grips, checker
+                    task, q_pre, agent_set, grip_targets(post, grips), frames, checker
                 )
                 if not isinstance(result, PruneReason):
                     return SpatialOutcome(KeyFrames(q0, q_pre, result, grips, approach, pre_pose, post), None)
@@ -282,37 +332,114 @@ class SpatialChecker:
         q: FloatArray,
         agent_set: AgentSet,
         targets: Mapping[Agent, Pose],
-        grips: tuple[tuple[Agent, Grasp], ...],
+        keyframes: Callable[[FloatArray], KeyFrames],
         checker: CollisionChecker,
     ) -> FloatArray | PruneReason:
-        """IK for the post key frame; a container moving the base must also leave its
-        embedded tasks within reach of the free arm, so other base poses are tried."""
+        """IK for a free task's post key frame; with the base, other base poses are
+        tried until the look-ahead holds."""
         result = self._ik(q, agent_set, targets, checker)
-        if isinstance(result, PruneReason) or not agent_set.has_base or self._lookahead(task, grips, result):
+        if (
+            isinstance(result, PruneReason)
+            or not agent_set.has_base
+            or self._lookahead(task, keyframes(result))
+        ):
             return result
         se3 = {a: t.to_se3() for a, t in targets.items()}
-        for seed in self.numeric.seeder.seeds(q, agent_set, se3, self.rng, self.settings.lookahead_seeds):
+        guided = self._guided_seed(q, agent_set, se3, self._lookahead_targets(task, keyframes(result)))
+        seeds = self.numeric.seeder.seeds(q, agent_set, se3, self.rng, self.settings.lookahead_seeds)
+        for seed in [g for g in (guided,) if g is not None] + list(seeds):
             again = self._ik(seed, agent_set, targets, checker)
-            if not isinstance(again, PruneReason) and self._lookahead(task, grips, again):
+            if not isinstance(again, PruneReason) and self._lookahead(task, keyframes(again)):
                 return again
-        embedded = ", ".join(self.problem.network.embedded_in(task.name))
-        return PruneReason(Rule.IK, f"no base pose from which {embedded} stays within reach of the free arm")
+        return PruneReason(
+            Rule.IK, f"no base pose from which {self._next_names(task)} stay within reach of the free arm"
+        )
 
-    def _lookahead(self, task: TaskSpec, grips: tuple[tuple[Agent, Grasp], ...], q: FloatArray) -> bool:
-        """True when every task embedded in ``task`` has a reachable post pose for the free arm."""
-        holding = {a for a, _ in grips}
+    def _next_names(self, task: TaskSpec) -> str:
+        net = self.problem.network
+        succ = net.immediate_successor(task.name)
+        return ", ".join([*net.embedded_in(task.name), *([succ] if succ else [])])
+
+    def _guided_seed(
+        self,
+        q: FloatArray,
+        agent_set: AgentSet,
+        targets: Mapping[Agent, pin.SE3],
+        ahead: Mapping[Agent, pin.SE3],
+    ) -> FloatArray | None:
+        """A seed whose base also lets the free arm reach what comes next.
+
+        IK over the set plus the free arm, with the free arm aimed at its next
+        target; the free arm's joints are then put back where they are.
+        """
+        if not ahead:
+            return None
+        full = self.robot.agent_set(frozenset(ahead) | agent_set.agents)
+        self.stats.numeric_calls += 1
+        result = self.numeric.refine(q, full, {**targets, **ahead})
+        seed = np.array(result.q, dtype=float)
+        for arm in ahead:
+            idx = list(self.robot.indices(arm))
+            seed[idx] = q[idx]
+        return seed
+
+    def _lookahead_targets(self, task: TaskSpec, kf: KeyFrames) -> dict[Agent, pin.SE3]:
+        """The free arm's first target in what comes next (see :meth:`_lookahead`)."""
+        net = self.problem.network
+        holding = {a for a, _ in kf.grips}
         free = [a for a in (Agent.LEFT, Agent.RIGHT) if a not in holding]
-        for name in self.problem.network.embedded_in(task.name):
-            emb = self.problem.network.task(name)
+        for name in net.embedded_in(task.name):
+            emb = net.task(name)
             obj = self.problem.object(emb.object)
-            if not any(
-                self._reachable(arm, q, (post * g.object_to_ee).to_se3())
-                for arm in free
-                for post in emb.post
-                for g in obj.grasps_for(arm)
-            ):
-                return False
-        return True
+            for arm in free:
+                for g in obj.grasps_for(arm):
+                    return {arm: (emb.post[0] * g.object_to_ee).to_se3()}
+        succ = net.immediate_successor(task.name)
+        if succ is not None and net.task(succ).agent_count > len(holding):
+            obj = self.problem.object(task.object)
+            for arm in free:
+                for g in obj.grasps_for(arm):
+                    return {arm: (kf.post_pose * g.object_to_ee).to_se3()}
+        return {}
+
+    def _lookahead(self, task: TaskSpec, kf: KeyFrames) -> bool:
+        """True when what comes next is within reach of the arms that will do it.
+
+        Checked after a task that moves the base: a container's embedded tasks
+        must have a post pose the free arm reaches; a hand-over to a two-arm task
+        needs the other arm to reach its grasp of the object where it now is.
+        """
+        net = self.problem.network
+        holding = {a for a, _ in kf.grips}
+        free = [a for a in (Agent.LEFT, Agent.RIGHT) if a not in holding]
+        needs: list[tuple[list[Agent], list[pin.SE3]]] = []
+        for name in net.embedded_in(task.name):
+            emb = net.task(name)
+            obj = self.problem.object(emb.object)
+            needs.append(
+                (
+                    free,
+                    [
+                        (post * g.object_to_ee).to_se3()
+                        for arm in free
+                        for post in emb.post
+                        for g in obj.grasps_for(arm)
+                    ],
+                )
+            )
+        succ = net.immediate_successor(task.name)
+        if succ is not None and net.task(succ).agent_count > len(holding):
+            obj = self.problem.object(task.object)
+            needs.append(
+                (
+                    free,
+                    [(kf.post_pose * g.object_to_ee).to_se3() for arm in free for g in obj.grasps_for(arm)],
+                )
+            )
+        return all(
+            any(self._reachable(arm, kf.q_post, t) for arm in arms for t in targets)
+            for arms, targets in needs
+        )
 
     def _reachable(self, arm: Agent, q: FloatArray, target: pin.SE3) -> bool:
         if arm in self.capability:

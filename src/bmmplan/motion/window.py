@@ -154,7 +154,9 @@ class WindowPlanner:
                     grasping=(self.problem.network.task(node.task).object, frozenset(kf.approach)),
                 )
                 checker = self.checkers.get(scene, state.attachments(self.problem))
-                seg = self._p2p(node, checker, kf.q_start, kf.q_pre, state, SegmentKind.APPROACH)
+                seg = self._p2p(
+                    node, checker, kf.q_start, kf.q_pre, state, SegmentKind.APPROACH, kf.approach_agents
+                )
                 if isinstance(seg, str):
                     return self._fail(segments, state, node.task, seg)
                 segments.append(seg)
@@ -213,9 +215,10 @@ class WindowPlanner:
         q_goal: FloatArray,
         state: WorldState,
         kind: SegmentKind,
+        agents: AgentSet | None = None,
     ) -> Segment | str:
         assert node.task is not None and node.agent_set is not None
-        agents: AgentSet = node.agent_set
+        agents = agents or node.agent_set
         key = _key(q_start, q_goal, agents.name, self.checkers.key(checker))
         result = self._p2p_cache.get(key) if self.settings.cache else None
         if result is not None:
@@ -234,10 +237,16 @@ class WindowPlanner:
                 self._p2p_cache[key] = result
         if not result.ok:
             return f"{kind.value} of {node.task} with {agents.name}: {result.status.value} {result.message}".strip()
-        return self._timed(node, result.path, state, kind, result.planner)
+        return self._timed(node, result.path, state, kind, result.planner, agents)
 
     def _timed(
-        self, node: Node, path: FloatArray, state: WorldState, kind: SegmentKind, planner: str
+        self,
+        node: Node,
+        path: FloatArray,
+        state: WorldState,
+        kind: SegmentKind,
+        planner: str,
+        agents: AgentSet | None = None,
     ) -> Segment:
         assert node.task is not None and node.agent_set is not None
         key = hashlib.sha1(np.ascontiguousarray(path).tobytes()).digest()
@@ -248,7 +257,7 @@ class WindowPlanner:
             self.stats.timing_time_s += time.perf_counter() - t0
             self.stats.timing_calls += 1
             self._timing_cache[key] = traj
-        return Segment(node.task, kind, node.agent_set.name, planner, traj, state)
+        return Segment(node.task, kind, (agents or node.agent_set).name, planner, traj, state)
 
 
 def _key(q_start: FloatArray, q_goal: FloatArray, agents: str, checker_key: str) -> bytes:

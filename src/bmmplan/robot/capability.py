@@ -1,0 +1,479 @@
+"""Capability maps: which end-effector poses an arm reaches, relative to its mount.
+
+A map is a voxel grid in the arm's mount frame; each voxel holds a score per
+approach direction (the end effector's z axis, binned on the sphere) and roll
+bin (rotation about that axis). It is built from forward kinematics of random
+joint vectors, vectorised, with one trick: turning the whole arm about its first
+joint axis moves the tip on a circle and turns the approach direction with it,
+so each forward-kinematics sample yields ``turns`` samples for the cost of a 2D
+rotation.
+
+A cell that any sample hit is only partly reachable near the workspace's
+boundary, and marking it reachable errs there. So the hit flags are smoothed
+over neighbouring directions and voxels into a score in [0, 1] (the weighted
+fraction of the neighbourhood reached; this also fills cells that sampling
+missed), and a pose is reachable when its cell's score reaches ``threshold``.
+The reachability index of a voxel is the fraction of its (direction, roll)
+cells that are reachable. The map ignores collisions: the IK that follows checks
+them.
+
+Maps are cached as ``.npz`` files keyed by a hash of the robot model, the arm and
+the settings, in ``$BMMPLAN_CACHE_DIR`` (else ``$XDG_CACHE_HOME/bmmplan``, else
+``~/.cache/bmmplan``); a changed robot or setting has another key, so the map is
+rebuilt on first use.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import logging
+import os
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from bmmplan.errors import RobotError
+from bmmplan.geometry import FloatArray
+from bmmplan.robot.agents import Agent
+from bmmplan.robot.ik import ArmChain, arm_chain
+from bmmplan.robot.robot import Robot
+
+logger = logging.getLogger(__name__)
+
+FORMAT_VERSION = 1
+
+
+@dataclass(frozen=True)
+class CapabilitySettings:
+    """How a capability map is discretised and built.
+
+    Attributes:
+        voxel: voxel edge [m].
+        directions: approach directions on the sphere (rings of equal polar angle, about this many bins).
+        roll_bins: bins of rotation about the approach axis (1: roll ignored; the iiwa's
+            last joint turns the flange about that axis over +-175 deg).
+        samples: forward-kinematics samples, counting each turn about the first axis.
+        turns: turns about the first joint axis per forward-kinematics sample.
+        blur_neighbours: direction bins (the bin itself included) each score averages over.
+        blur_angle: angular width of the direction smoothing [rad].
+        blur_position: weight of each of the 26 neighbouring voxels (the voxel's own is 1)
+            per axis, i.e. the 1D kernel is (w, 1, w).
+        threshold: least score of a reachable cell (not part of the cache key: it
+            applies at query time).
+        seed: seed of the random joint vectors.
+    """
+
+    voxel: float = 0.05
+    directions: int = 200
+    roll_bins: int = 1
+    samples: int = 60_000_000
+    turns: int = 96
+    blur_neighbours: int = 7
+    blur_angle: float = 0.2
+    blur_position: float = 0.5
+    threshold: float = 0.6
+    seed: int = 0
+
+
+def cache_dir() -> Path:
+    """The directory maps are cached in (see the module docstring)."""
+    env = os.environ.get("BMMPLAN_CACHE_DIR")
+    if env:
+        return Path(env)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "bmmplan"
+
+
+class DirectionBins:
+    """Bins on the unit sphere: rings of equal polar angle about ``axis``, split in azimuth."""
+
+    def __init__(self, count: int, axis: FloatArray) -> None:
+        """About ``count`` bins of similar size around the unit vector ``axis``."""
+        self.axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+        helper = np.eye(3)[int(np.argmin(np.abs(self.axis)))]
+        self.e1 = np.cross(self.axis, helper)
+        self.e1 /= np.linalg.norm(self.e1)
+        self.e2 = np.cross(self.axis, self.e1)
+        rings = max(2, round(np.sqrt(np.pi * count / 4.0)))
+        centres = (np.arange(rings) + 0.5) * np.pi / rings
+        widths = np.sin(centres) * np.sin(np.pi / (2 * rings)) * 2.0  # ring area over 2 pi
+        per_ring = np.maximum(1, np.round(count * widths / widths.sum())).astype(np.int64)
+        self.rings = rings
+        self.per_ring = per_ring
+        self.start = np.concatenate([[0], np.cumsum(per_ring)[:-1]])
+        self.count = int(per_ring.sum())
+
+    def polar(self, dirs: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Polar angle [0, pi] and azimuth of unit vectors (n, 3)."""
+        z = np.clip(dirs @ self.axis, -1.0, 1.0)
+        return np.arccos(z), np.arctan2(dirs @ self.e2, dirs @ self.e1)
+
+    def index_polar(self, polar: FloatArray, azimuth: FloatArray) -> np.ndarray:
+        """Bin of each (polar angle, azimuth) [rad]."""
+        ring = np.minimum((polar * (self.rings / np.pi)).astype(np.int64), self.rings - 1)
+        n = self.per_ring[ring]
+        cell = np.floor(np.mod(azimuth, 2.0 * np.pi) * (n / (2.0 * np.pi))).astype(np.int64)
+        return np.asarray(self.start[ring] + np.minimum(cell, n - 1))
+
+    def index(self, dirs: FloatArray) -> np.ndarray:
+        """Bin of each unit vector, shape (n, 3) -> (n,)."""
+        return self.index_polar(*self.polar(dirs))
+
+    def centres(self) -> FloatArray:
+        """Unit vector at the centre of every bin, shape (count, 3)."""
+        out = []
+        for ring, n in enumerate(self.per_ring):
+            polar = (ring + 0.5) * np.pi / self.rings
+            az = (np.arange(n) + 0.5) * 2.0 * np.pi / n
+            out.append(
+                np.cos(polar) * self.axis
+                + np.sin(polar) * (np.cos(az)[:, None] * self.e1 + np.sin(az)[:, None] * self.e2)
+            )
+        return np.vstack(out)
+
+
+def roll_angle(dirs: FloatArray, x_axes: FloatArray, bins: DirectionBins) -> FloatArray:
+    """Rotation [rad] of the end effector's x axis about its approach axis, from a reference
+    (the polar axis projected normal to the approach axis; ``e1`` near the poles)."""
+    ref = bins.axis - (dirs @ bins.axis)[:, None] * dirs
+    pole = np.linalg.norm(ref, axis=1) < 1e-3
+    ref[pole] = bins.e1 - (dirs[pole] @ bins.e1)[:, None] * dirs[pole]
+    ref /= np.linalg.norm(ref, axis=1)[:, None]
+    return np.asarray(
+        np.arctan2(np.einsum("ij,ij->i", x_axes, np.cross(dirs, ref)), np.einsum("ij,ij->i", x_axes, ref))
+    )
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The voxel grid: corner [m], voxel edge [m] and voxels per axis."""
+
+    origin: FloatArray
+    voxel: float
+    shape: tuple[int, int, int]
+
+    @property
+    def size(self) -> int:
+        """Number of voxels."""
+        return self.shape[0] * self.shape[1] * self.shape[2]
+
+    def index(self, points: FloatArray) -> tuple[np.ndarray, np.ndarray]:
+        """Flat voxel index of points (n, 3), and whether each lies inside the grid."""
+        ijk = np.floor((points - self.origin) / self.voxel).astype(np.int64)
+        inside = np.all((ijk >= 0) & (ijk < np.array(self.shape)), axis=1)
+        ijk = np.clip(ijk, 0, np.array(self.shape) - 1)
+        return (ijk[:, 0] * self.shape[1] + ijk[:, 1]) * self.shape[2] + ijk[:, 2], inside
+
+    def centres(self) -> FloatArray:
+        """Centre of every voxel in flat order, shape (size, 3) [m]."""
+        axes = [self.origin[k] + (np.arange(self.shape[k]) + 0.5) * self.voxel for k in range(3)]
+        return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+
+
+class CapabilityMap:
+    """Reachability of one arm's end-effector poses, in the arm's mount frame.
+
+    Attributes:
+        robot: the robot it was built for.
+        arm: the arm.
+        settings: how the map was built.
+        model_hash: the robot model's hash.
+        grid: the voxel grid.
+        bins: the approach-direction bins.
+        score: smoothed reach per cell, shape (voxels, directions * roll_bins), uint8 (255 = 1).
+        reachable: ``score >= threshold``, same shape (bools).
+        index: reachability index per voxel, shape (voxels,), in [0, 1].
+        build_s: build time [s] (0 when unknown).
+        source: ``"built"`` or ``"cache"``.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        arm: Agent,
+        settings: CapabilitySettings,
+        grid: Grid,
+        bins: DirectionBins,
+        score: np.ndarray,
+        *,
+        build_s: float = 0.0,
+        source: str = "built",
+    ) -> None:
+        """Wrap built or loaded arrays (use :meth:`build` or :meth:`load_or_build`)."""
+        self.robot = robot
+        self.arm = arm
+        self.settings = settings
+        self.model_hash = robot.model_hash
+        self.grid = grid
+        self.bins = bins
+        self.score = score
+        self.reachable: np.ndarray = score >= np.uint8(min(255, max(1, round(255 * settings.threshold))))
+        self.index: FloatArray = self.reachable.mean(axis=1)
+        self.build_s = build_s
+        self.source = source
+        self._flat = self.reachable.reshape(-1)
+
+    # ------------------------------------------------------------------ building
+    @staticmethod
+    def build(
+        robot: Robot,
+        arm: Agent,
+        settings: CapabilitySettings | None = None,
+        progress: Callable[[float], None] | None = None,
+    ) -> CapabilityMap:
+        """Build a map by sampling (no cache).
+
+        Args:
+            robot: the robot.
+            arm: which arm.
+            settings: discretisation and sample counts.
+            progress: called with the fraction done, in [0, 1].
+
+        Raises:
+            RobotError: the arm is not a serial chain of revolute joints.
+        """
+        s = settings or CapabilitySettings()
+        t0 = time.perf_counter()
+        chain = _chain(robot, arm)
+        bins = DirectionBins(s.directions, chain.axes[0])
+        grid = _grid_for(chain, s.voxel)
+        width = bins.count * s.roll_bins
+        reached = np.zeros(grid.size * width, dtype=bool)
+        idx = list(robot.indices(arm))
+        lower, upper = robot.lower[idx], robot.upper[idx]
+        rng = np.random.default_rng(s.seed)
+        total = max(1, s.samples // max(1, s.turns))
+        chunk = max(1, 1_000_000 // max(1, s.turns))
+        for start in range(0, total, chunk):
+            m = min(chunk, total - start)
+            qs = rng.uniform(lower, upper, (m, len(idx)))
+            reached[_sample_cells(chain, bins, grid, s, qs, (lower[0], upper[0]), rng)] = True
+            if progress is not None:
+                progress(min(1.0, (start + m) / total))
+        score = _smooth(reached.reshape(grid.size, width), grid, bins, s)
+        build_s = time.perf_counter() - t0
+        logger.info("capability map of the %s arm built in %.1f s", arm.value, build_s)
+        return CapabilityMap(robot, arm, s, grid, bins, score, build_s=build_s)
+
+    # ------------------------------------------------------------------ queries
+    def query(self, poses_in_mount: FloatArray) -> tuple[np.ndarray, np.ndarray]:
+        """Reachability of end-effector poses given in the mount frame.
+
+        Args:
+            poses_in_mount: homogeneous matrices, shape (n, 4, 4) (or (4, 4)).
+
+        Returns:
+            ``reachable`` (n,) bools and the voxel's reachability ``index`` (n,) in [0, 1]
+            (0 outside the grid).
+        """
+        poses = np.asarray(poses_in_mount, dtype=float).reshape(-1, 4, 4)
+        voxel, inside = self.grid.index(poses[:, :3, 3])
+        cell = self.bins.index(poses[:, :3, 2])
+        if self.settings.roll_bins > 1:
+            roll = roll_angle(poses[:, :3, 2], poses[:, :3, 0], self.bins)
+            cell = cell * self.settings.roll_bins + _roll_bin(roll, self.settings.roll_bins)
+        width = self.reachable.shape[1]
+        reachable = self._flat[voxel * width + cell] & inside
+        return reachable, np.where(inside, self.index[voxel], 0.0)
+
+    def query_world(self, q: FloatArray, targets: Sequence[pin.SE3]) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`query` for world end-effector targets, the mount placed by configuration ``q`` (nq,)."""
+        mount_inv = np.asarray(self.robot.mount_pose(q, self.arm).inverse().homogeneous)
+        world = np.array([t.homogeneous for t in targets]).reshape(-1, 4, 4)
+        return self.query(mount_inv @ world)
+
+    # ------------------------------------------------------------------ cache
+    @staticmethod
+    def cache_key(robot: Robot, arm: Agent, settings: CapabilitySettings) -> str:
+        """Hash of what the map depends on: the arm's kinematic chain and joint limits (from the
+        robot model), the settings but the query threshold, and the file format.
+
+        Two arms with the same chain and limits in their mount frames share a map.
+        """
+        chain = _chain(robot, arm)
+        idx = list(robot.indices(arm))
+        fields = dataclasses.asdict(settings)
+        fields.pop("threshold")
+        digest = hashlib.sha256(json.dumps([FORMAT_VERSION, fields], sort_keys=True).encode())
+        for array in (chain.axes, chain.offsets, chain.ee_rotation, robot.lower[idx], robot.upper[idx]):
+            digest.update((np.round(np.asarray(array, dtype=float), 9) + 0.0).tobytes())  # no -0.0
+        return digest.hexdigest()[:16]
+
+    @staticmethod
+    def cache_path(robot: Robot, arm: Agent, settings: CapabilitySettings | None = None) -> Path:
+        """Where the map for this arm and these settings is cached."""
+        key = CapabilityMap.cache_key(robot, arm, settings or CapabilitySettings())
+        return cache_dir() / f"capmap-{key}.npz"
+
+    @staticmethod
+    def load_or_build(
+        robot: Robot,
+        arm: Agent,
+        settings: CapabilitySettings | None = None,
+        progress: Callable[[float], None] | None = None,
+    ) -> CapabilityMap:
+        """The cached map when its key matches, else a new build (then cached).
+
+        Raises:
+            RobotError: the arm cannot be mapped (see :meth:`build`).
+        """
+        s = settings or CapabilitySettings()
+        path = CapabilityMap.cache_path(robot, arm, s)
+        if path.is_file():
+            try:
+                return CapabilityMap.load(path, robot, arm, s.threshold)
+            except (OSError, ValueError, KeyError) as exc:
+                logger.warning("ignoring unreadable capability map %s: %s", path, exc)
+        cap = CapabilityMap.build(robot, arm, s, progress)
+        try:
+            cap.save(path)
+        except OSError as exc:
+            logger.warning("cannot cache the capability map at %s: %s", path, exc)
+        return cap
+
+    def save(self, path: Path) -> None:
+        """Write the map to ``path`` (atomically: a temporary file, then a rename)."""
+        path.parent.mkdir(parents=True, exist_ok=True)
+        meta = {
+            "format": FORMAT_VERSION,
+            "key": CapabilityMap.cache_key(self.robot, self.arm, self.settings),
+            "robot": self.robot.name,
+            "model_hash": self.model_hash,
+            "arm": self.arm.value,
+            "settings": dataclasses.asdict(self.settings),
+            "build_s": self.build_s,
+            "axis": self.bins.axis.tolist(),
+            "origin": self.grid.origin.tolist(),
+            "shape": list(self.grid.shape),
+        }
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        with tmp.open("wb") as fh:
+            np.savez_compressed(fh, meta=np.array(json.dumps(meta)), score=self.score)
+        os.replace(tmp, path)
+
+    @staticmethod
+    def read_meta(path: Path) -> dict[str, Any]:
+        """The metadata of a cached map file: key, robot, arm, settings, build time, grid."""
+        with np.load(path) as data:
+            meta: dict[str, Any] = json.loads(str(data["meta"]))
+        return meta
+
+    @staticmethod
+    def load(
+        path: Path, robot: Robot, arm: Agent, threshold: float = CapabilitySettings.threshold
+    ) -> CapabilityMap:
+        """Read a map written by :meth:`save` for ``arm``, classifying cells with ``threshold``.
+
+        Raises:
+            ValueError: the file was built for another chain, other settings or another format.
+        """
+        with np.load(path) as data:
+            meta = json.loads(str(data["meta"]))
+            score = data["score"]
+        settings = CapabilitySettings(**{**meta["settings"], "threshold": threshold})
+        if meta["format"] != FORMAT_VERSION or meta["key"] != CapabilityMap.cache_key(robot, arm, settings):
+            raise ValueError(f"the map (key {meta['key']}, format {meta['format']}) is for another arm model")
+        bins = DirectionBins(settings.directions, np.array(meta["axis"]))
+        grid = Grid(
+            np.array(meta["origin"]), settings.voxel, (meta["shape"][0], meta["shape"][1], meta["shape"][2])
+        )
+        return CapabilityMap(robot, arm, settings, grid, bins, score, build_s=meta["build_s"], source="cache")
+
+
+def _chain(robot: Robot, arm: Agent) -> ArmChain:
+    chain = arm_chain(robot, arm, robot.model.createData())
+    if chain is None:
+        raise RobotError(
+            f"the {arm.value} arm is not a serial chain of revolute X/Y/Z joints: no capability map"
+        )
+    return chain
+
+
+def _grid_for(chain: ArmChain, voxel: float) -> Grid:
+    """A grid holding every reachable tip: a ball about the first joint axis.
+
+    The tip's distance to a point ``c`` on the first axis is at most the distance of
+    joint 2 to ``c`` (unchanged by joint 1) plus the lengths of the links after it.
+    """
+    axis, p0 = chain.axes[0], chain.offsets[0]
+    joint2 = p0 + chain.offsets[1]
+    centre = p0 + axis * float((joint2 - p0) @ axis)
+    radius = float(np.linalg.norm(joint2 - centre) + np.linalg.norm(chain.offsets[2:], axis=1).sum())
+    n = int(np.ceil(2.0 * radius / voxel)) + 1
+    origin = centre - 0.5 * n * voxel
+    return Grid(origin, voxel, (n, n, n))
+
+
+def _smooth(reached: np.ndarray, grid: Grid, bins: DirectionBins, settings: CapabilitySettings) -> np.ndarray:
+    """Hit flags (voxels, directions * rolls) -> scores in 0..255: a weighted average over the
+    ``blur_neighbours`` nearest direction bins (Gaussian in angle), then over the 3x3x3 voxels."""
+    centres = bins.centres()
+    cosines = centres @ centres.T
+    near = np.argsort(-cosines, axis=1)[:, : max(1, settings.blur_neighbours)]
+    angle = np.arccos(np.clip(np.take_along_axis(cosines, near, axis=1), -1.0, 1.0))
+    weight = np.exp(-((angle / max(settings.blur_angle, 1e-9)) ** 2))
+    kernel = np.zeros((bins.count, bins.count), dtype=np.float32)
+    np.put_along_axis(kernel, near, (weight / weight.sum(axis=1, keepdims=True)).astype(np.float32), axis=1)
+    rolls = settings.roll_bins
+    flags = reached.reshape(grid.size, bins.count, rolls).astype(np.float32)
+    field = np.matmul(kernel, flags).reshape(*grid.shape, bins.count * rolls)
+    side = np.float32(settings.blur_position / (1.0 + 2.0 * settings.blur_position))
+    for axis in range(3):  # separable (w, 1, w) / (1 + 2 w) kernel, zero outside the grid
+        moved = np.moveaxis(field, axis, 0)
+        out = moved * np.float32(1.0 - 2.0 * side)
+        out[1:] += side * moved[:-1]
+        out[:-1] += side * moved[1:]
+        field = np.moveaxis(out, 0, axis)
+    return np.asarray(np.round(np.clip(field, 0.0, 1.0) * 255.0).astype(np.uint8).reshape(grid.size, -1))
+
+
+def _roll_bin(roll: FloatArray, bins: int) -> np.ndarray:
+    return np.minimum(np.floor(np.mod(roll, 2.0 * np.pi) * (bins / (2.0 * np.pi))).astype(np.int64), bins - 1)
+
+
+def _sample_cells(
+    chain: ArmChain,
+    bins: DirectionBins,
+    grid: Grid,
+    settings: CapabilitySettings,
+    qs: FloatArray,
+    first_range: tuple[float, float],
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Flat cell indices reached by joint vectors ``qs`` with joint 1 replaced by ``turns`` values.
+
+    Turning by theta about the first axis (through ``p0``) keeps the tip's height along
+    the axis, its polar angle and its roll, and adds theta to both azimuths.
+    """
+    qs = qs.copy()
+    qs[:, 0] = 0.0
+    rot, pos = chain.forward(qs)
+    m, turns = len(qs), max(1, settings.turns)
+    lo, hi = first_range
+    theta = lo + (np.arange(turns) + rng.uniform(0.0, 1.0, (m, turns))) * ((hi - lo) / turns)
+    rel = pos - chain.offsets[0]
+    h, u, w = rel @ bins.axis, rel @ bins.e1, rel @ bins.e2
+    c, s = np.cos(theta), np.sin(theta)
+    a_coord, b_coord = u[:, None] * c - w[:, None] * s, u[:, None] * s + w[:, None] * c
+    base = chain.offsets[0] + h[:, None] * bins.axis  # (m, 3)
+    voxel = np.zeros((m, turns), dtype=np.int64)
+    inside = np.ones((m, turns), dtype=bool)
+    for k in range(3):
+        coord = base[:, k, None] + a_coord * bins.e1[k] + b_coord * bins.e2[k]
+        ijk = np.floor((coord - grid.origin[k]) / grid.voxel).astype(np.int64)
+        inside &= (ijk >= 0) & (ijk < grid.shape[k])
+        voxel = voxel * grid.shape[k] + np.clip(ijk, 0, grid.shape[k] - 1)
+    polar, azimuth = bins.polar(rot[:, :, 2])
+    cell = bins.index_polar(np.repeat(polar[:, None], turns, axis=1), azimuth[:, None] + theta)
+    if settings.roll_bins > 1:
+        roll = _roll_bin(roll_angle(rot[:, :, 2], rot[:, :, 0], bins), settings.roll_bins)
+        cell = cell * settings.roll_bins + roll[:, None]
+    flat = voxel * (bins.count * settings.roll_bins) + cell
+    return np.asarray(flat[inside])

@@ -1,0 +1,159 @@
+"""Capability maps: coverage of FK poses, queries, direction bins, the on-disk cache."""
+
+from __future__ import annotations
+
+import shutil
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bmmplan.geometry import Pose
+from bmmplan.robot.agents import Agent
+from bmmplan.robot.capability import CapabilityMap, CapabilitySettings, DirectionBins, cache_dir
+from bmmplan.robot.ik import arm_chain
+from bmmplan.robot.robot import Robot
+
+COARSE = CapabilitySettings(voxel=0.1, directions=40, samples=600_000, turns=24, threshold=0.5, seed=3)
+
+
+@pytest.fixture(scope="module")
+def coarse_map(robot: Robot) -> CapabilityMap:
+    """A coarse map of the right arm, built once for the module (no cache)."""
+    return CapabilityMap.build(robot, Agent.RIGHT, COARSE)
+
+
+@pytest.fixture
+def tmp_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A private cache directory through BMMPLAN_CACHE_DIR."""
+    monkeypatch.setenv("BMMPLAN_CACHE_DIR", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+def fk_poses(robot: Robot, arm: Agent, n: int, seed: int) -> np.ndarray:
+    """End-effector poses in the mount frame of random joint vectors within limits, (n, 4, 4)."""
+    chain = arm_chain(robot, arm, robot.model.createData())
+    assert chain is not None
+    idx = list(robot.indices(arm))
+    rng = np.random.default_rng(seed)
+    return chain.matrices(rng.uniform(robot.lower[idx], robot.upper[idx], (n, len(idx))))
+
+
+def test_map_calls_fk_poses_reachable(robot: Robot, coarse_map: CapabilityMap) -> None:
+    """At least 95% of poses reached by random joint vectors are reachable on the map."""
+    reachable, index = coarse_map.query(fk_poses(robot, Agent.RIGHT, 4000, seed=11))
+    assert reachable.mean() >= 0.95
+    assert np.all((index >= 0.0) & (index <= 1.0)) and index[reachable].min() > 0.0
+
+
+def test_far_poses_are_unreachable(coarse_map: CapabilityMap) -> None:
+    """Poses beyond the arm's reach (2-5 m from the mount) are unreachable, index 0."""
+    rng = np.random.default_rng(12)
+    poses = []
+    for _ in range(200):
+        direction = rng.normal(size=3)
+        position = direction / np.linalg.norm(direction) * rng.uniform(2.0, 5.0)
+        poses.append(Pose.from_xyz_rpy(*position, *rng.uniform(-3, 3, 3)).matrix())
+    reachable, index = coarse_map.query(np.array(poses))
+    assert not reachable.any() and np.all(index == 0.0)
+
+
+def test_query_world_equals_query_in_mount(robot: Robot, coarse_map: CapabilityMap) -> None:
+    """query_world at a base pose gives the same answers as query on the mount-frame poses."""
+    rng = np.random.default_rng(13)
+    q = robot.put(robot.home, Agent.BASE, np.array([0.7, -0.4, 1.1]))
+    mount = robot.mount_pose(q, Agent.RIGHT)
+    in_mount = fk_poses(robot, Agent.RIGHT, 50, seed=13)
+    in_mount[::2, :3, 3] += rng.uniform(-0.3, 0.3, (25, 3))
+    world = [mount * Pose.from_matrix(m).to_se3() for m in in_mount]
+    a_reach, a_index = coarse_map.query_world(q, world)
+    b_reach, b_index = coarse_map.query(in_mount)
+    assert np.array_equal(a_reach, b_reach) and np.allclose(a_index, b_index)
+
+
+def test_direction_bins_cover_the_sphere() -> None:
+    """Bin centres fall in their own bin; the bin count is close to the request; all bins are used."""
+    bins = DirectionBins(200, np.array([0.0, 0.0, 1.0]))
+    centres = bins.centres()
+    assert abs(bins.count - 200) <= 10
+    assert np.array_equal(bins.index(centres), np.arange(bins.count))
+    rng = np.random.default_rng(14)
+    dirs = rng.normal(size=(20000, 3))
+    dirs /= np.linalg.norm(dirs, axis=1)[:, None]
+    assert len(np.unique(bins.index(dirs))) == bins.count
+
+
+def test_roll_bins_split_cells_and_still_cover_fk_poses(robot: Robot) -> None:
+    """With 4 roll bins each direction has 4 cells, and FK poses are still >= 90% reachable."""
+    settings = CapabilitySettings(voxel=0.15, directions=30, roll_bins=4, samples=1_500_000, turns=48, seed=4)
+    cap = CapabilityMap.build(robot, Agent.LEFT, settings)
+    assert cap.score.shape[1] == cap.bins.count * 4
+    reachable, _ = cap.query(fk_poses(robot, Agent.LEFT, 2000, seed=15))
+    assert reachable.mean() >= 0.9
+
+
+def test_progress_reaches_one(robot: Robot) -> None:
+    """The build reports increasing progress up to 1."""
+    seen: list[float] = []
+    CapabilityMap.build(
+        robot,
+        Agent.LEFT,
+        CapabilitySettings(voxel=0.15, directions=20, samples=100_000, turns=10),
+        seen.append,
+    )
+    assert seen == sorted(seen) and seen[-1] == 1.0
+
+
+def test_cache_is_reused(robot: Robot, tmp_cache: Path) -> None:
+    """The second load_or_build reads the cached file and gives the same map."""
+    first = CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)
+    assert first.source == "built"
+    path = CapabilityMap.cache_path(robot, Agent.RIGHT, COARSE)
+    assert path.parent == tmp_cache == cache_dir() and path.is_file()
+    second = CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)
+    assert second.source == "cache"
+    assert np.array_equal(first.score, second.score) and np.array_equal(first.reachable, second.reachable)
+
+
+def test_cache_key_follows_the_arm_model_not_the_threshold(robot: Robot) -> None:
+    """Both bmm17 arms (same chain and limits) share a key; the query threshold does not change it."""
+    key = CapabilityMap.cache_key(robot, Agent.LEFT, COARSE)
+    assert key == CapabilityMap.cache_key(robot, Agent.RIGHT, COARSE)
+    assert key == CapabilityMap.cache_key(
+        robot, Agent.LEFT, CapabilitySettings(**{**COARSE.__dict__, "threshold": 0.9})
+    )
+    assert key != CapabilityMap.cache_key(
+        robot, Agent.LEFT, CapabilitySettings(**{**COARSE.__dict__, "voxel": 0.12})
+    )
+
+
+def test_cache_is_rebuilt_when_the_robot_changes(robot: Robot, tmp_path: Path, tmp_cache: Path) -> None:
+    """A robot with a longer right forearm gets a new key and a fresh build, not the old map."""
+    CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)
+    data = tmp_path / "robot"
+    with resources.as_file(resources.files("bmmplan.robot") / "data") as src:
+        shutil.copytree(src, data)
+    urdf = data / "bmm17.urdf"
+    text = urdf.read_text()
+    marker = '<joint name="right_joint_4"'
+    head, tail = text.split(marker)
+    urdf.write_text(head + marker + tail.replace('xyz="0.0 0.0 0.4"', 'xyz="0.0 0.0 0.45"', 1))
+    changed = Robot.load(data / "bmm17.yaml")
+    assert changed.model_hash != robot.model_hash
+    rebuilt = CapabilityMap.load_or_build(changed, Agent.RIGHT, COARSE)
+    assert rebuilt.source == "built"
+    assert CapabilityMap.cache_path(changed, Agent.RIGHT, COARSE) != CapabilityMap.cache_path(
+        robot, Agent.RIGHT, COARSE
+    )
+    assert CapabilityMap.load_or_build(changed, Agent.LEFT, COARSE).source == "cache"  # left arm unchanged
+
+
+def test_corrupt_cache_file_is_rebuilt(robot: Robot, tmp_cache: Path) -> None:
+    """An unreadable cache file is replaced by a new build instead of failing."""
+    path = CapabilityMap.cache_path(robot, Agent.RIGHT, COARSE)
+    path.parent.mkdir(parents=True)
+    path.write_bytes(b"not a map")
+    cap = CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)
+    assert cap.source == "built"
+    assert CapabilityMap.read_meta(path)["arm"] == "right"

@@ -297,10 +297,10 @@ CASES = [
         "key frames are only for motion: keyframes, not free",
     ),
     Case(
-        "base_post on a free task",
-        put("tasks.1.base_post", [[1.0, 0.0, 0.0]]),
+        "base_post on a linear task",
+        lambda raw: (put("tasks.1.motion", "linear")(raw), put("tasks.1.base_post", [[1.0, 0.0, 0.0]])(raw)),
         "tasks[1].base_post",
-        "base_post is only for motion: still, not free",
+        "base_post is only for motion: still or free, not linear",
     ),
     Case(
         "still task that moves",

@@ -260,16 +260,19 @@ class SpatialChecker:
         if task.motion is MotionKind.FREE and len(grips) == 1:
             first: PruneReason | None = None
             for post in task.post:
+                for seed, solve_set in self._base_goals(task, agent_set, q_pre):
 
-                def frames(q: FloatArray, post: Pose = post) -> KeyFrames:
-                    return KeyFrames(q0, q_pre, q, grips, approach, pre_pose, post)
+                    def frames(q: FloatArray, post: Pose = post) -> KeyFrames:
+                        return KeyFrames(q0, q_pre, q, grips, approach, pre_pose, post)
 
-                result = self._ik_with_lookahead(
-                    task, q_pre, agent_set, grip_targets(post, grips), frames, checker
-                )
-                if not isinstance(result, PruneReason):
-                    return SpatialOutcome(KeyFrames(q0, q_pre, result, grips, approach, pre_pose, post), None)
-                first = first or result
+                    targets = grip_targets(post, grips)
+                    result = self._ik_with_lookahead(task, seed, solve_set, targets, frames, checker)
+                    if not isinstance(result, PruneReason):
+                        return SpatialOutcome(frames(result), None)
+                    first = first or result
+            first = first or PruneReason(
+                Rule.TYPE_COUNT, f"{task.name} must end at a base pose; {agent_set.name} cannot move the base"
+            )
             return SpatialOutcome(None, first)
         first = None
         q_via: FloatArray | None = None
@@ -294,6 +297,24 @@ class SpatialChecker:
                 Rule.CONSTRAINED, f"{task.motion.value} path: {res.message}", res.failed_pose
             )
         return SpatialOutcome(None, first)
+
+    def _base_goals(
+        self, task: TaskSpec, agent_set: AgentSet, q: FloatArray
+    ) -> list[tuple[FloatArray, AgentSet]]:
+        """Where the IK of a free task's end starts and which joints it moves.
+
+        Without ``base_post``: from ``q``, over the whole set. With it: the base is
+        put at each goal in turn and only the arms are solved; a set without the
+        base qualifies only when the base already stands at a goal.
+        """
+        if not task.base_post:
+            return [(q, agent_set)]
+        here = self.robot.take(q, Agent.BASE)
+        if not agent_set.has_base:
+            at_goal = any(np.allclose(here, goal, atol=1e-6) for goal in task.base_post)
+            return [(q, agent_set)] if at_goal else []
+        arms = self.robot.agent_set(agent_set.agents - {Agent.BASE})
+        return [(self.robot.put(q, Agent.BASE, np.array(goal)), arms) for goal in task.base_post]
 
     def _requests(
         self, task: TaskSpec, pre: Pose, grips: tuple[tuple[Agent, Grasp], ...], q_pre: FloatArray

@@ -189,11 +189,11 @@ class _Context:
                 else f"key frames are only for motion: keyframes, not {spec.motion}"
             )
             raise self.error(f"{field}.keyframes", what, "key frames exactly when motion is keyframes")
-        if spec.base_post and motion is not MotionKind.STILL:
+        if spec.base_post and motion not in (MotionKind.STILL, MotionKind.FREE):
             raise self.error(
                 f"{field}.base_post",
-                f"base_post is only for motion: still, not {spec.motion}",
-                "no base_post, or motion: still",
+                f"base_post is only for motion: still or free, not {spec.motion}",
+                "no base_post, or motion: still or free",
             )
         pre, post = tuple(to_pose(p) for p in spec.pre), tuple(to_pose(p) for p in spec.post)
         if motion is MotionKind.STILL and pre and not _same_set(pre, post):

@@ -74,8 +74,10 @@ class TaskSpec:
         post: poses the object may end in (at least one).
         motion: how the object travels between them.
         keyframes: intermediate object poses for ``KEYFRAMES`` motion.
-        base_post: for ``STILL`` tasks, base poses (x [m], y [m], yaw [rad]) the
-            robot should end in; empty means the base may stay.
+        base_post: base poses (x [m], y [m], yaw [rad]) the robot ends the task
+            in, for ``STILL`` tasks (the base moves there while the object stays
+            put) and ``FREE`` tasks; empty means the base may stay (still) or end
+            anywhere (free).
         hold: keep holding the object at ``post`` until the tasks it contains end.
     """
 

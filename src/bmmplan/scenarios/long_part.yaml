@@ -44,9 +44,12 @@ tasks:
       - [2.15, 0.15, 0.93, 3.1415927, -1.5707963, 0]
   - name: hold_part
     object: part
-    # upright against the wall, 3 mm off it, from x = 0.95 to 2.15
+    # upright against the wall, 3 mm off it, from x = 0.95 to 2.15, the robot
+    # standing in front of its right end
     post:
       - [1.55, 1.987, 1.05, 1.5707963, 0, 0]
+    base_post:
+      - [1.95, 1.25, 1.5707963]
     hold: true
   - name: drill_right
     object: drill
@@ -63,7 +66,7 @@ tasks:
     post:
       - [1.55, 1.987, 1.05, 1.5707963, 0, 0]
     base_post:
-      - [1.78, 1.45, 1.5707963]
+      - [1.78, 1.25, 1.5707963]
     hold: true
   - name: drill_centre
     object: drill
@@ -79,7 +82,7 @@ tasks:
     post:
       - [1.55, 1.987, 1.05, 1.5707963, 0, 0]
     base_post:
-      - [1.55, 1.45, 1.5707963]
+      - [1.55, 1.25, 1.5707963]
     hold: true
   - name: drill_left
     object: drill

@@ -1,0 +1,1 @@
+"""Tests of the views: schedule.png, replay.html, tree.html."""

@@ -51,17 +51,16 @@ def test_schedule_labels_each_task_on_each_of_its_agents(solved: Solved) -> None
     assert ticks == list(ROWS)
 
 
-def test_schedule_hatches_container_holding_time(solved: Solved) -> None:
-    """A container task outlasting its own motion gets a hatched bar on each of its agents."""
+def test_schedule_hatches_agents_that_keep_still(solved: Solved) -> None:
+    """An assigned agent gets a hatched bar for each segment it does not move in, and for a container's holding time."""
     data: dict[str, Any] = solved.data
-    moved = {}
-    for s in data["segments"]:
-        moved[s["task"]] = max(moved.get(s["task"], 0.0), s["end"])
-    expected = sum(
-        len(r["agents"].split("+"))
-        for r in data["schedule"]
-        if r["end"] > moved.get(r["task"], r["end"]) + 1e-6
-    )
+    expected = 0
+    for row in data["schedule"]:
+        agents = set(row["agents"].split("+"))
+        segs = [s for s in data["segments"] if s["task"] == row["task"]]
+        expected += sum(len(agents - set(s["agents"].split("+"))) for s in segs)
+        if row["end"] > max(s["end"] for s in segs) + 1e-6:
+            expected += len(agents)
     fig = draw_schedule(data)
     hatched = [p for p in fig.axes[0].patches if p.get_hatch()]
     assert expected > 0 and len(hatched) == expected

@@ -60,7 +60,7 @@ def draw_schedule(data: Mapping[str, Any]) -> Figure:
         agents = str(row["agents"]).split("+")
         segs = [s for s in data.get("segments", []) if s["task"] == row["task"]]
         for agent in agents:
-            _task_bars(ax, ROWS.index(agent), row, segs, colours[row["task"]])
+            _task_bars(ax, agent, row, segs, colours[row["task"]])
     _events(ax, data.get("events", []))
     _windows(ax, data)
     ax.set_yticks(range(len(ROWS)), [f"{r}" for r in ROWS], fontsize=11)
@@ -86,28 +86,30 @@ def write_schedule(data: Mapping[str, Any], path: Path) -> Path:
 
 
 def _task_bars(
-    ax: Axes, y: int, row: Mapping[str, Any], segs: Sequence[Mapping[str, Any]], colour: Any
+    ax: Axes, agent: str, row: Mapping[str, Any], segs: Sequence[Mapping[str, Any]], colour: Any
 ) -> None:
-    """One task's bars on one agent row: its segments, then any holding time up to its end."""
-    spans = [(float(s["start"]), float(s["end"]), s["kind"]) for s in segs]
+    """One task's bars on one agent's row.
+
+    A segment in which the agent moves is a solid bar (lighter for the approach);
+    one in which it is assigned but keeps still (holding an object, say) is
+    hatched, and so is a container's time after its own motion, up to its end.
+    """
+    y = ROWS.index(agent)
+    spans = [(float(s["start"]), float(s["end"]), s["kind"], str(s["agents"]).split("+")) for s in segs]
     if not spans:
-        spans = [(float(row["start"]), float(row["end"]), "carry")]
-    for start, end, kind in spans:
-        alpha = APPROACH_ALPHA if kind == "approach" else 1.0
-        ax.barh(y, end - start, left=start, height=BAR_HEIGHT, color=colour, alpha=alpha, edgecolor="none")
-    moved_until = max(end for _, end, _ in spans)
-    first = min(start for start, _, _ in spans)
+        spans = [(float(row["start"]), float(row["end"]), "carry", str(row["agents"]).split("+"))]
+    for start, end, kind, moving in spans:
+        if agent in moving:
+            alpha = APPROACH_ALPHA if kind == "approach" else 1.0
+            ax.barh(
+                y, end - start, left=start, height=BAR_HEIGHT, color=colour, alpha=alpha, edgecolor="none"
+            )
+        else:
+            _still(ax, y, start, end, colour)
+    moved_until = max(span[1] for span in spans)
+    first = min(span[0] for span in spans)
     if float(row["end"]) > moved_until + 1e-6:
-        ax.barh(
-            y,
-            float(row["end"]) - moved_until,
-            left=moved_until,
-            height=BAR_HEIGHT,
-            color="white",
-            edgecolor=colour,
-            hatch="///",
-            linewidth=1.2,
-        )
+        _still(ax, y, moved_until, float(row["end"]), colour)
     ax.barh(
         y,
         float(row["end"]) - first,
@@ -116,6 +118,20 @@ def _task_bars(
         fill=False,
         edgecolor="0.25",
         linewidth=0.6,
+    )
+
+
+def _still(ax: Axes, y: int, start: float, end: float, colour: Any) -> None:
+    """A hatched bar: the agent is assigned to the task but does not move."""
+    ax.barh(
+        y,
+        end - start,
+        left=start,
+        height=BAR_HEIGHT,
+        color="white",
+        edgecolor=colour,
+        hatch="///",
+        linewidth=1.2,
     )
 
 
@@ -131,24 +147,35 @@ def _events(ax: Axes, events: Sequence[Mapping[str, Any]]) -> None:
 
 
 def _windows(ax: Axes, data: Mapping[str, Any]) -> None:
-    """A dashed line where each window after the first begins, and the windows' names."""
+    """A dashed line where each window after the first begins, and the windows' names above.
+
+    A name goes on the higher of two lines unless the previous name there would
+    overlap it; a window too short for ``window N`` is named ``wN``.
+    """
     window_of = {a["task"]: int(a["window"]) for a in data.get("assignments", [])}
     starts: dict[int, float] = {}
     for r in data["schedule"]:
         if r["task"] in window_of:
             w = window_of[r["task"]]
             starts[w] = min(starts.get(w, float("inf")), float(r["start"]))
-    for w, t in sorted(starts.items()):
-        if w > min(starts):
+    order = sorted(starts.items(), key=lambda item: item[1])
+    ends = [t for _, t in order[1:]] + [float(data["cost_s"])]
+    seconds_per_char = 0.0085 * float(data["cost_s"])  # 9 pt characters on a 13 in wide axis
+    free_from = [-float("inf"), -float("inf")]
+    for (w, t), end in zip(order, ends, strict=True):
+        if t > order[0][1]:
             ax.axvline(t, color="0.35", linestyle="--", linewidth=1.0, zorder=1)
-        ax.text(t, -0.72, f" window {w + 1}", fontsize=9, color="0.3", va="top", ha="left")
+        label = f" window {w + 1}" if end - t > 10 * seconds_per_char else f" w{w + 1}"
+        level = 0 if free_from[0] <= t else 1
+        ax.text(t, -0.72 + 0.17 * level, label, fontsize=9, color="0.3", va="top", ha="left")
+        free_from[level] = t + len(label) * seconds_per_char
 
 
 def _legend(ax: Axes) -> None:
     handles = [
         Patch(facecolor="0.55", alpha=APPROACH_ALPHA, label="approach"),
         Patch(facecolor="0.55", label="carry"),
-        Patch(facecolor="white", edgecolor="0.4", hatch="///", label="holding (container)"),
+        Patch(facecolor="white", edgecolor="0.4", hatch="///", label="assigned, still (holding)"),
         Line2D([], [], marker="v", color="black", linestyle="none", label="grasp"),
         Line2D([], [], marker="^", color="black", mfc="white", linestyle="none", label="release"),
     ]

@@ -216,9 +216,10 @@ def _pruned_table(nodes: Sequence[Mapping[str, Any]]) -> str:
         for n in rows
     )
     return (
+        f"<details open><summary>{len(rows)} pruned or failed nodes: rule and reason</summary>"
         "<table><tr><th>node</th><th>assignment</th><th>status</th><th>rule</th><th>reason</th></tr>"
         + body
-        + "</table>"
+        + "</table></details>"
     )
 
 

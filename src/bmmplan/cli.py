@@ -171,9 +171,11 @@ def main() -> None:
 
 def _register() -> None:
     from bmmplan.cli_solve import scenarios, solve
+    from bmmplan.cli_validate import validate
 
     app.command()(solve)
     app.command()(scenarios)
+    app.command()(validate)
 
 
 _register()

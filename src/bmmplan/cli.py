@@ -170,11 +170,13 @@ def main() -> None:
 
 
 def _register() -> None:
+    from bmmplan.cli_capmap import capmap_app
     from bmmplan.cli_solve import scenarios, solve
     from bmmplan.cli_validate import validate
 
     app.command()(solve)
     app.command()(scenarios)
+    app.add_typer(capmap_app, name="capmap")
     app.command()(validate)
 
 

@@ -157,3 +157,33 @@ def test_corrupt_cache_file_is_rebuilt(robot: Robot, tmp_cache: Path) -> None:
     cap = CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)
     assert cap.source == "built"
     assert CapabilityMap.read_meta(path)["arm"] == "right"
+
+
+def test_single_pose_query_matches_the_batched_one(robot: Robot, coarse_map: CapabilityMap) -> None:
+    """query_one and query_world on a few targets agree with the batched query, pose by pose."""
+    rng = np.random.default_rng(16)
+    poses = fk_poses(robot, Agent.RIGHT, 300, seed=16)
+    poses[::3, :3, 3] += rng.uniform(-0.4, 0.4, (100, 3))
+    reach, index = coarse_map.query(poses)
+    singles = [coarse_map.query_one(Pose.from_matrix(p).to_se3()) for p in poses]
+    assert [s[0] for s in singles] == reach.tolist()
+    assert np.allclose([s[1] for s in singles], index)
+    q = robot.put(robot.home, Agent.BASE, np.array([-0.3, 0.8, -2.0]))
+    mount = robot.mount_pose(q, Agent.RIGHT)
+    few = [mount * Pose.from_matrix(p).to_se3() for p in poses[:3]]
+    world_reach, _ = coarse_map.query_world(q, few)
+    assert world_reach.tolist() == reach[:3].tolist()
+
+
+def test_cli_info_lists_cached_maps(robot: Robot, tmp_cache: Path) -> None:
+    """'bmmplan capmap info' says the cache is empty, then lists a map once one is cached."""
+    from typer.testing import CliRunner
+
+    from bmmplan.cli import app
+
+    runner = CliRunner()
+    empty = runner.invoke(app, ["capmap", "info"])
+    assert empty.exit_code == 0 and "no capability maps cached" in empty.output
+    CapabilityMap.load_or_build(robot, Agent.LEFT, COARSE)
+    listed = runner.invoke(app, ["capmap", "info"])
+    assert listed.exit_code == 0 and "bmm17" in listed.output and "left" in listed.output

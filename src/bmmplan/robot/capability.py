@@ -29,6 +29,7 @@ import dataclasses
 import hashlib
 import json
 import logging
+import math
 import os
 import time
 from collections.abc import Callable, Sequence
@@ -219,6 +220,17 @@ class CapabilityMap:
         self.build_s = build_s
         self.source = source
         self._flat = self.reachable.reshape(-1)
+        self._polar_frame = tuple(tuple(float(v) for v in vec) for vec in (bins.axis, bins.e1, bins.e2))
+        self._per_ring = [int(v) for v in bins.per_ring]
+        self._ring_start = [int(v) for v in bins.start]
+        self._base_idx: tuple[int, ...] = ()
+        self._mount_in_base: pin.SE3 | None = None
+        self._mount_in_base = self._mount_from_base()
+        self._grid_origin = tuple(float(v) for v in grid.origin)
+        self._width = int(self.reachable.shape[1])
+        fixed = self._mount_in_base or pin.SE3.Identity()
+        self._mount_rot_t = fixed.rotation.T.tolist()  # rows of M.R^T
+        self._mount_trans = fixed.translation.tolist()
 
     # ------------------------------------------------------------------ building
     @staticmethod
@@ -283,11 +295,75 @@ class CapabilityMap:
         reachable = self._flat[voxel * width + cell] & inside
         return reachable, np.where(inside, self.index[voxel], 0.0)
 
+    def query_one(self, pose_in_mount: pin.SE3) -> tuple[bool, float]:
+        """:meth:`query` for one pose, in plain Python arithmetic (no array overhead)."""
+        m = pose_in_mount.homogeneous.tolist()
+        return self._query_parts(
+            (m[0][3], m[1][3], m[2][3]), (m[0][2], m[1][2], m[2][2]), (m[0][0], m[1][0], m[2][0])
+        )
+
+    def _query_parts(self, p: Sequence[float], d: Sequence[float], x: Sequence[float]) -> tuple[bool, float]:
+        """One pose by its position, approach axis and x axis in the mount frame."""
+        grid, bins = self.grid, self.bins
+        o, v, shape = self._grid_origin, grid.voxel, grid.shape
+        i, j, k = math.floor((p[0] - o[0]) / v), math.floor((p[1] - o[1]) / v), math.floor((p[2] - o[2]) / v)
+        if not (0 <= i < shape[0] and 0 <= j < shape[1] and 0 <= k < shape[2]):
+            return False, 0.0
+        voxel = (i * shape[1] + j) * shape[2] + k
+        ax, e1, e2 = self._polar_frame
+        polar = math.acos(max(-1.0, min(1.0, _dot(d, ax))))
+        ring = min(int(polar * bins.rings / math.pi), bins.rings - 1)
+        n = self._per_ring[ring]
+        azimuth = math.atan2(_dot(d, e2), _dot(d, e1)) % (2.0 * math.pi)
+        cell = self._ring_start[ring] + min(int(azimuth * n / (2.0 * math.pi)), n - 1)
+        if self.settings.roll_bins > 1:
+            roll = roll_angle(np.array([d], dtype=float), np.array([x], dtype=float), bins)
+            cell = cell * self.settings.roll_bins + int(_roll_bin(roll, self.settings.roll_bins)[0])
+        return bool(self._flat.item(voxel * self._width + cell)), float(self.index.item(voxel))
+
     def query_world(self, q: FloatArray, targets: Sequence[pin.SE3]) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`query` for world end-effector targets, the mount placed by configuration ``q`` (nq,)."""
-        mount_inv = np.asarray(self.robot.mount_pose(q, self.arm).inverse().homogeneous)
+        if self._mount_in_base is not None and len(targets) <= 4:
+            answers = [self.query_world_one(q, t) for t in targets]
+            return np.array([a[0] for a in answers], dtype=bool), np.array([a[1] for a in answers])
+        mount = self.robot.mount_pose(q, self.arm)
         world = np.array([t.homogeneous for t in targets]).reshape(-1, 4, 4)
-        return self.query(mount_inv @ world)
+        return self.query(np.asarray(mount.inverse().homogeneous) @ world)
+
+    def query_world_one(self, q: FloatArray, target: pin.SE3) -> tuple[bool, float]:
+        """One world target: (reachable, index), the fastest single query (a few microseconds).
+
+        With the mount carried by a planar base at ``Rz(yaw) * M`` plus ``(x, y, 0)``, a world
+        vector ``w`` is ``M.R^T (Rz^T w)`` in the mount frame, and a point also loses ``M.t``.
+        """
+        if self._mount_in_base is None:
+            return self.query_one(self.robot.mount_pose(q, self.arm).actInv(target))
+        bx, by, byaw = self._base_idx
+        yaw = float(q[byaw])
+        c, s = math.cos(yaw), math.sin(yaw)
+        (r0, r1, r2), t = self._mount_rot_t, self._mount_trans
+        m = target.homogeneous.tolist()
+        px, py, pz = m[0][3] - float(q[bx]), m[1][3] - float(q[by]), m[2][3]
+        v = (c * px + s * py - t[0], -s * px + c * py - t[1], pz - t[2])
+        p = (_dot(r0, v), _dot(r1, v), _dot(r2, v))
+        v = (c * m[0][2] + s * m[1][2], -s * m[0][2] + c * m[1][2], m[2][2])
+        d = (_dot(r0, v), _dot(r1, v), _dot(r2, v))
+        v = (c * m[0][0] + s * m[1][0], -s * m[0][0] + c * m[1][0], m[2][0])
+        return self._query_parts(p, d, (_dot(r0, v), _dot(r1, v), _dot(r2, v)))
+
+    def _mount_from_base(self) -> pin.SE3 | None:
+        """The mount in the base frame when the mount moves only with a planar x, y, yaw base, else None."""
+        robot, arm = self.robot, self.arm
+        self._base_idx = robot.indices(Agent.BASE)
+        fixed = robot.mount_pose(robot.put(robot.home, Agent.BASE, np.zeros(3)), arm)
+        rng = np.random.default_rng(0)
+        for _ in range(3):
+            q = robot.random_configuration(rng)
+            x, y, yaw = (float(q[i]) for i in self._base_idx)
+            base = pin.SE3(pin.rpy.rpyToMatrix(0.0, 0.0, yaw), np.array([x, y, 0.0]))
+            if not (base * fixed).isApprox(robot.mount_pose(q, arm), 1e-9):
+                return None
+        return fixed
 
     # ------------------------------------------------------------------ cache
     @staticmethod
@@ -385,6 +461,10 @@ class CapabilityMap:
             np.array(meta["origin"]), settings.voxel, (meta["shape"][0], meta["shape"][1], meta["shape"][2])
         )
         return CapabilityMap(robot, arm, settings, grid, bins, score, build_s=meta["build_s"], source="cache")
+
+
+def _dot(a: Sequence[float], b: Sequence[float]) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def _chain(robot: Robot, arm: Agent) -> ArmChain:

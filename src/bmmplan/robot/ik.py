@@ -97,6 +97,11 @@ class ArmIK:
             self._fallback = NumericalIK(robot)
 
     @property
+    def solvers(self) -> tuple[HPRobot, ...]:
+        """The EAIK solvers, one per free-joint sample (empty for the numerical fallback)."""
+        return tuple(self._solvers)
+
+    @property
     def closed_form(self) -> bool:
         """True when EAIK solves this arm (False: numerical fallback)."""
         return bool(self._solvers)

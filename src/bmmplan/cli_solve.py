@@ -95,7 +95,9 @@ def solve(
     from bmmplan.search import TwoLayerSearch
     from bmmplan.search_setup import Mode, SearchSettings
 
-    settings = SearchSettings(mode=Mode(mode.value), time_limit=time_limit, improve_time=improve, seed=seed, spatial=_spatial())
+    settings = SearchSettings(
+        mode=Mode(mode.value), time_limit=time_limit, improve_time=improve, seed=seed, spatial=_spatial()
+    )
     console.print(
         f"[bold]{prob.name}[/]: {len(prob.network.tasks)} tasks, mode {mode.value}, seed {seed}, t_max {time_limit:g} s"
     )
@@ -119,7 +121,10 @@ def solve(
             result = search.run()
         except BmmplanError as exc:
             raise fail(str(exc)) from None
-    paths = _write(result, prob, robot, out, mode.value, seed, no_viz)
+    try:
+        paths = _write(result, prob, robot, out, mode.value, seed, no_viz)
+    except (BmmplanError, OSError) as exc:
+        raise fail(f"{out}: cannot write the outputs: {exc}") from None
     _report(result, paths)
     if not result.solved:
         raise typer.Exit(1)
@@ -131,7 +136,9 @@ def _spatial() -> SpatialSettings:
 
     from bmmplan.assignment.spatial import SpatialSettings
 
-    return SpatialSettings(use_capability_map=importlib.util.find_spec("bmmplan.robot.capability") is not None)
+    return SpatialSettings(
+        use_capability_map=importlib.util.find_spec("bmmplan.robot.capability") is not None
+    )
 
 
 def _write(

@@ -176,7 +176,7 @@ class TwoLayerSearch:
             key = b"%d|" % j + "|".join(nd.label for nd in nodes).encode() + b"|" + state.signature()
             wp = self._window_cache.get(key) if self.settings.mode is not Mode.BASELINE else None
             if wp is None:
-                wp = parts.motion.plan(nodes, state)
+                wp = parts.motion.plan(nodes, state, deadline)
                 if self.settings.mode is not Mode.BASELINE:
                     self._window_cache[key] = wp
             else:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import logging
 from dataclasses import dataclass, field
@@ -98,8 +99,11 @@ def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -
 
         maps = {arm: CapabilityMap.load_or_build(robot, arm, settings.capability) for arm in ARMS}
     checkers = CheckerCache(robot, settings.spatial.padding)
-    spatial = SpatialChecker(robot, problem, ik, arm_ik, maps, settings.spatial, rng, checkers)
     baseline = settings.mode is Mode.BASELINE
+    spatial_settings = settings.spatial
+    if baseline:  # no capability map, goals sampled numerically (see WindowPlanner)
+        spatial_settings = dataclasses.replace(spatial_settings, use_capability_map=False, closed_form=False)
+    spatial = SpatialChecker(robot, problem, ik, arm_ik, maps, spatial_settings, rng, checkers)
     motion_settings = settings.motion
     if baseline and motion_settings.cache:
         motion_settings = MotionSettings(motion_settings.p2p, motion_settings.timing, cache=False)

@@ -51,6 +51,8 @@ class SpatialSettings:
 
     Attributes:
         use_capability_map: query the map before closed-form IK for single-arm sets.
+        closed_form: solve single-arm sets in closed form (else numerically, from
+            random seeds: the baseline's goal sampling).
         pre_tolerance: how far [m] / [rad] the object may be from a listed pre pose.
         padding: collision safety margin [m].
         carry_lift: a free two-arm carry lifts the object this high before travelling [m].
@@ -60,6 +62,7 @@ class SpatialSettings:
     """
 
     use_capability_map: bool = True
+    closed_form: bool = True
     pre_tolerance: float = 1e-3
     padding: float = 0.0
     carry_lift: float = 0.1
@@ -479,7 +482,8 @@ class SpatialChecker:
         """A collision-free configuration reaching every target, or why there is none."""
         se3 = {a: t.to_se3() if isinstance(t, Pose) else t for a, t in targets.items()}
         arms = [a for a in se3 if a in agent_set.agents]
-        if not agent_set.has_base and len(agent_set.arms) == 1 and len(arms) == 1 and arms[0] in self.arm_ik:
+        closed_form = self.settings.closed_form and not agent_set.has_base and len(agent_set.arms) == 1
+        if closed_form and len(arms) == 1 and arms[0] in self.arm_ik:
             arm = arms[0]
             if self.settings.use_capability_map and arm in self.capability:
                 self.stats.capmap_queries += 1

@@ -27,9 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-import toppra
-import toppra.algorithm as ta
-import toppra.constraint as tc
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
@@ -140,6 +137,8 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     alim = robot.acceleration_limit[moving] * cfg.acceleration_scale
     sub = p[:, moving]
     status, message = TimingStatus.SUCCESS, ""
+    import toppra  # lazily: toppra imports matplotlib, which the core must not load
+
     try:
         optimal = _toppra(sub, vlim, alim, cfg)
     except (ValueError, RuntimeError, ArithmeticError, toppra.exceptions.ToppraError) as exc:
@@ -183,6 +182,10 @@ def _densify(path: FloatArray, spacing: float) -> FloatArray:
 
 def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSettings) -> Samples | None:
     """TOPP-RA on the moving joints; ``None`` when it finds no parameterisation."""
+    import toppra
+    import toppra.algorithm as ta
+    import toppra.constraint as tc
+
     knots = _densify(path, cfg.knot_spacing)
     ss = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(knots, axis=0), axis=1))])
     geometric = toppra.SplineInterpolator(ss, knots)

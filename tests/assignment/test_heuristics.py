@@ -1,0 +1,90 @@
+"""Task-constraint rules: type and count, immediacy, concurrence, hold-still, grasps."""
+
+from __future__ import annotations
+
+from bmmplan.assignment.heuristics import allowed_by_count, task_rule
+from bmmplan.assignment.node import Rule
+from bmmplan.assignment.state import WorldState
+from bmmplan.assignment.transition import advance
+from bmmplan.problem.model import Problem, TaskSpec
+from bmmplan.robot.agents import Agent
+from bmmplan.robot.robot import Robot
+
+
+def _after(problem: Problem, robot: Robot, state: WorldState, task: str, agents: str) -> WorldState:
+    """The symbolic state after ``task`` with ``agents`` (first grasp of the first free arm)."""
+    spec = problem.network.task(task)
+    agent_set = robot.agent_set_by_name(agents)
+    holding = state.holding(spec.object)
+    if holding is not None:
+        grips = holding.grips
+    else:
+        arm = next(a for a in agent_set.arms if problem.object(spec.object).grasps_for(a))
+        grips = ((arm, problem.object(spec.object).grasps_for(arm)[0]),)
+    return advance(problem, state, spec, agent_set, grips, spec.post[0], None)
+
+
+def test_count_selects_agent_sets(robot: Robot) -> None:
+    """One arm: left, right, arm+base or all three; two arms: left+right or all three."""
+    one = TaskSpec("t", "o", post=())
+    two = TaskSpec("t", "o", post=(), agent_count=2)
+    assert [s.name for s in robot.agent_sets if allowed_by_count(one, s)] == [
+        "left",
+        "right",
+        "left+base",
+        "right+base",
+        "left+right+base",
+    ]
+    assert [s.name for s in robot.agent_sets if allowed_by_count(two, s)] == ["left+right", "left+right+base"]
+
+
+def test_immediacy_carries_the_arm(board: Problem, robot: Robot) -> None:
+    """After PickPart with the left arm, HoldPart must contain the left arm."""
+    state = _after(board, robot, WorldState.initial(board, None), "pick_part", "left+base")
+    hold = board.network.task("hold_part")
+    for agents in ("right", "right+base"):
+        reason = task_rule(board, hold, robot.agent_set_by_name(agents), state)
+        assert reason is not None and reason.rule is Rule.IMMEDIACY
+    for agents in ("left", "left+base", "left+right+base"):
+        assert task_rule(board, hold, robot.agent_set_by_name(agents), state) is None
+
+
+def test_concurrence_keeps_the_container_arm_out(board: Problem, robot: Robot) -> None:
+    """While HoldPart (left) holds the board, AttachPart may not use the left arm."""
+    state = WorldState.initial(board, None)
+    state = _after(board, robot, state, "pick_part", "left+base")
+    state = _after(board, robot, state, "pick_tool", "right+base")
+    state = _after(board, robot, state, "hold_part", "left+base")
+    attach = board.network.task("attach_part")
+    reason = task_rule(board, attach, robot.agent_set_by_name("left+right+base"), state)
+    assert reason is not None and reason.rule is Rule.CONCURRENCE
+    assert task_rule(board, attach, robot.agent_set_by_name("right"), state) is None
+
+
+def test_base_cannot_move_a_part_held_still(board: Problem, robot: Robot) -> None:
+    """With the board held on the wall, AttachPart with right+base is pruned by hold-still."""
+    state = WorldState.initial(board, None)
+    for task, agents in (("pick_part", "left+base"), ("pick_tool", "right+base"), ("hold_part", "left+base")):
+        state = _after(board, robot, state, task, agents)
+    holding = state.holding("board")
+    assert holding is not None and holding.still
+    reason = task_rule(board, board.network.task("attach_part"), robot.agent_set_by_name("right+base"), state)
+    assert reason is not None and reason.rule is Rule.HOLD_STILL
+
+
+def test_busy_arm_cannot_grasp(board: Problem, robot: Robot) -> None:
+    """An arm holding the board has no hand free for the drill."""
+    state = _after(board, robot, WorldState.initial(board, None), "pick_part", "left+base")
+    reason = task_rule(board, board.network.task("pick_tool"), robot.agent_set_by_name("left+base"), state)
+    assert reason is not None and reason.rule is Rule.GRASP
+
+
+def test_container_releases_after_its_embedded_task(board: Problem, robot: Robot) -> None:
+    """The board stays held through AttachPart and is let go when AttachPart ends."""
+    state = WorldState.initial(board, None)
+    for task, agents in (("pick_part", "left+base"), ("pick_tool", "right+base"), ("hold_part", "left+base")):
+        state = _after(board, robot, state, task, agents)
+    assert state.holding("board") is not None
+    state = _after(board, robot, state, "attach_part", "right")
+    assert state.holding("board") is None and state.holding("drill") is None
+    assert ("board", Agent.LEFT) in state.released

@@ -1,0 +1,110 @@
+"""Assignment trees on the Fig. 1/2 problem: spatial pruning, concurrence, immediacy."""
+
+from __future__ import annotations
+
+from bmmplan.assignment.node import NodeStatus, Rule
+from bmmplan.assignment.tree import AssignmentTree, BranchStatus
+from bmmplan.problem.model import Problem
+from bmmplan.problem.windows import temporal_windows
+from bmmplan.robot.robot import Robot
+from bmmplan.search_setup import Components
+
+SPATIAL = {Rule.CAPABILITY_MAP, Rule.IK, Rule.COLLISION, Rule.CONSTRAINED}
+
+
+def _trees(board: Problem, robot: Robot, parts: Components) -> tuple[AssignmentTree, list[AssignmentTree]]:
+    """Window 1's tree with its first branch, and window 2's trees after each of window 1's branches."""
+    w1, w2 = temporal_windows(board.network)
+    first = AssignmentTree(board, robot, w1, parts.start, parts.spatial)
+    seconds = []
+    while True:
+        res = first.next_branch()
+        if res.status is not BranchStatus.FOUND:
+            break
+        assert res.end_state is not None
+        tree = AssignmentTree(board, robot, w2, res.end_state, parts.spatial)
+        while tree.next_branch().status is BranchStatus.FOUND:
+            pass
+        seconds.append(tree)
+        if len(seconds) == 3:
+            break
+    return first, seconds
+
+
+def test_root_has_a_child_per_task_and_agent_set(board: Problem, robot: Robot, parts: Components) -> None:
+    """Window 1 has two ready tasks: the root gets 2 x 6 = 12 children, as in the paper."""
+    first, _ = _trees(board, robot, parts)
+    assert len(first.root.children) == 12
+    assert [c.agent_set.name for c in first.root.children[:6] if c.agent_set] == [
+        s.name for s in robot.agent_sets
+    ]
+
+
+def test_far_from_the_table_every_set_without_base_is_pruned_spatially(
+    board: Problem, robot: Robot, parts: Components
+) -> None:
+    """The robot starts 2 m away: each arm-only child of the root is pruned by the spatial check."""
+    first, _ = _trees(board, robot, parts)
+    for child in first.root.children:
+        assert child.agent_set is not None
+        if not child.agent_set.has_base:
+            assert child.status is NodeStatus.PRUNED
+            assert child.reason is not None
+            if child.agent_set.name != "left+right":  # that one goes by the count rule first
+                assert child.reason.rule in SPATIAL, child.reason
+    assert any(
+        c.status is not NodeStatus.PRUNED for c in first.root.children if c.agent_set and c.agent_set.has_base
+    )
+
+
+def test_attach_arm_is_never_the_hold_arm(board: Problem, robot: Robot, parts: Components) -> None:
+    """In every complete branch of window 2, AttachPart's arms and HoldPart's arms are disjoint."""
+    _, seconds = _trees(board, robot, parts)
+    leaves = [n for t in seconds for n in t.nodes if n.status is NodeStatus.LEAF]
+    assert leaves, "window 2 should have a complete branch"
+    for leaf in leaves:
+        sets = {n.task: n.agent_set for n in leaf.branch()}
+        hold, attach = sets["hold_part"], sets["attach_part"]
+        assert hold is not None and attach is not None
+        assert not set(hold.arms) & set(attach.arms)
+
+
+def test_immediacy_carries_pick_part_arm_into_hold_part(
+    board: Problem, robot: Robot, parts: Components
+) -> None:
+    """HoldPart's agent set contains the arm that picked the part, in every branch."""
+    _, seconds = _trees(board, robot, parts)
+    for tree in seconds:
+        pick = tree.start.assignment("pick_part")
+        assert pick is not None
+        for leaf in (n for n in tree.nodes if n.status is NodeStatus.LEAF):
+            hold = next(n for n in leaf.branch() if n.task == "hold_part")
+            assert hold.agent_set is not None
+            assert set(pick.grip_arms) <= hold.agent_set.agents
+
+
+def test_every_pruned_node_keeps_its_reason(board: Problem, robot: Robot, parts: Components) -> None:
+    """Pruned nodes carry a rule and details; surviving ones carry key frames."""
+    first, seconds = _trees(board, robot, parts)
+    for tree in [first, *seconds]:
+        for node in tree.nodes[1:]:
+            if node.status is NodeStatus.PRUNED:
+                assert node.reason is not None and node.reason.detail
+                assert node.keyframes is None
+            elif node.status in (NodeStatus.EXPANDED, NodeStatus.LEAF):
+                assert node.keyframes is not None
+                assert robot.within_limits(node.keyframes.q_post)
+
+
+def test_keyframes_reach_the_grasps(board: Problem, robot: Robot, parts: Components) -> None:
+    """Each surviving node's key frames put the gripping end effector on the object's grasp at pre and post."""
+    first, _ = _trees(board, robot, parts)
+    for node in first.nodes[1:]:
+        kf = node.keyframes
+        if kf is None:
+            continue
+        for arm, grasp in kf.grips:
+            for q, pose in ((kf.q_pre, kf.pre_pose), (kf.q_post, kf.post_pose)):
+                want = (pose * grasp.object_to_ee).to_se3()
+                got = robot.ee_pose(q, arm)
+                assert (got.translation - want.translation).__abs__().max() < 1e-4

@@ -55,7 +55,7 @@ def validate(
         return
     table = Table(title=f"{len(report.violations)} violation(s) in {escape(str(path))}")
     table.add_column("check", no_wrap=True)
-    table.add_column("time [s]", justify="right", no_wrap=True)
+    table.add_column(escape("time [s]"), justify="right", no_wrap=True)
     table.add_column("message")
     for v in report.violations:
         table.add_row(v.check, f"{v.time:.3f}", escape(v.message))

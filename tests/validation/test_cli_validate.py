@@ -43,16 +43,16 @@ def test_output_folder_and_explicit_problem(solution_path: Path) -> None:
 
 
 def test_violations_exit_1_listing_each(fresh: Callable[[], Data], tmp_path: Path) -> None:
-    """An invalid plan: exit 1, a table with every violation's check, and a summary line."""
+    """An invalid plan: exit 1, a table with every violation (the spike breaks two checks), and a summary line."""
     data = fresh()
     data["trajectory"]["velocities"][10][4] = 9.0
     data["trajectory"]["accelerations"][20][7] = 90.0
     data["objects"]["drill"]["final"][0] += 1.0
     result = invoke(str(write(tmp_path, data)))
     assert result.exit_code == 1
-    for check in ("velocity-limit", "acceleration-limit", "teleport"):
+    for check in ("velocity-limit", "consistency", "acceleration-limit", "teleport", "time [s]"):
         assert check in result.output
-    assert result.output.strip().splitlines()[-1].startswith("invalid: 3 violation(s)")
+    assert result.output.strip().splitlines()[-1].startswith("invalid: 4 violation(s)")
 
 
 def _drop(key: str) -> Callable[[Data], None]:

@@ -95,6 +95,21 @@ def test_position_jump(fresh: Callable[[], Data], check: Callable[..., Validatio
     assert found and all(v.details["joint"] == data["joint_names"][12] for v in found)
 
 
+def test_velocities_that_do_not_match_positions(
+    fresh: Callable[[], Data], check: Callable[..., ValidationReport]
+) -> None:
+    """Velocities written as zero while the robot moves disagree with the positions: a consistency violation."""
+    data = fresh()
+    seg = segment(data, "pick_tool", "approach")
+    a, b = sample_at(data, seg["start"]), sample_at(data, seg["end"])
+    for i in range(a, b + 1):
+        data["trajectory"]["velocities"][i] = [0.0] * len(data["joint_names"])
+    report = check(data)
+    assert report.by_check("consistency")
+    assert all(seg["start"] - 1e-9 <= v.time <= seg["end"] for v in report.by_check("consistency"))
+    assert not report.by_check("velocity-limit")
+
+
 def test_base_in_the_wall(fresh: Callable[[], Data], check: Callable[..., ValidationReport]) -> None:
     """The base moved into the wall at one sample collides with it."""
     data = fresh()

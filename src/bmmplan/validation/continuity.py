@@ -4,6 +4,10 @@
 - ``jump``: no joint moves between two samples farther than its velocity limit
   allows over that interval (with the velocity tolerance, plus
   ``position_tolerance``).
+- ``consistency``: positions and velocities agree: between two samples the
+  change of position is the mean of the two velocities times the interval, to
+  within what the acceleration limit allows (``a_max dt^2 / 4``, the bang-bang
+  extreme, with the rate tolerance, plus ``position_tolerance``).
 - ``segment-join``: the segments tile the trajectory: the first starts at the
   first sample, each starts where the previous one ends, the last ends at the
   last sample, windows never go back, and ``cost_s`` is the trajectory's duration.
@@ -24,13 +28,14 @@ from bmmplan.validation.limits import runs
 from bmmplan.validation.report import FamilyResult, ValidationSettings, Violation
 from bmmplan.validation.timeline import Timeline, row_at
 
-CHECKS = ("time-order", "jump", "segment-join", "rest", "locked-joint")
+CHECKS = ("time-order", "jump", "consistency", "segment-join", "rest", "locked-joint")
 
 
 def check_continuity(timeline: Timeline, settings: ValidationSettings) -> FamilyResult:
     """Every continuity check of the module docstring."""
     t0 = time.perf_counter()
-    out = _time_order(timeline) + _jumps(timeline, settings) + _joins(timeline, settings)
+    out = _time_order(timeline) + _jumps(timeline, settings) + _consistency(timeline, settings)
+    out += _joins(timeline, settings)
     out += _rest(timeline, settings) + _locked(timeline, settings)
     return FamilyResult("continuity", CHECKS, tuple(out), elapsed_s=time.perf_counter() - t0)
 
@@ -73,6 +78,40 @@ def _jumps(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
                         "step": float(step[w, j]),
                         "allowed": float(allowed[w, j]),
                         "dt": float(dt[w]),
+                    },
+                )
+            )
+    return out
+
+
+def _consistency(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
+    plan, robot = timeline.plan, timeline.robot
+    dt = np.maximum(np.diff(plan.times), 0.0)[:, None]
+    residual = np.abs(
+        np.diff(plan.positions, axis=0) - 0.5 * (plan.velocities[1:] + plan.velocities[:-1]) * dt
+    )
+    allowed = (
+        0.25 * robot.acceleration_limit * dt**2 * (1.0 + settings.rate_tolerance)
+        + settings.position_tolerance
+    )
+    bad = residual > allowed
+    out = []
+    for j in np.flatnonzero(bad.any(axis=0)):
+        for a, b in runs(bad[:, j]):
+            w = a + int(np.argmax(residual[a : b + 1, j] - allowed[a : b + 1, j]))
+            name = plan.joint_names[j]
+            out.append(
+                Violation(
+                    "consistency",
+                    float(plan.times[w]),
+                    f"{name} moves {residual[w, j]:.3g} more or less between samples {w} and {w + 1} than its "
+                    f"velocities say (at most {allowed[w, j]:.3g} under its acceleration limit)",
+                    {
+                        "joint": name,
+                        "first_sample": a,
+                        "last_sample": b + 1,
+                        "residual": float(residual[w, j]),
+                        "allowed": float(allowed[w, j]),
                     },
                 )
             )

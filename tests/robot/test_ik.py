@@ -30,10 +30,10 @@ def random_arm_targets(robot: Robot, arm: Agent, n: int, seed: int) -> list[tupl
 @pytest.mark.parametrize("arm", [Agent.LEFT, Agent.RIGHT])
 def test_closed_form_solutions_reach_the_pose_exactly(robot: Robot, arm: Agent) -> None:
     """FK of every closed-form solution equals the target to 1e-9, within joint limits."""
-    solver = ArmIK(robot, arm, free_samples=8)
+    solver = ArmIK(robot, arm, free_samples=16)
     assert solver.closed_form and solver.free_joint == 2
     counted = 0
-    for q, target in random_arm_targets(robot, arm, 25, seed=1):
+    for q, target in random_arm_targets(robot, arm, 60, seed=1):
         sols = solver.solve_all(q, target)
         for sol in sols:
             reached = robot.put(q, arm, sol)
@@ -41,7 +41,7 @@ def test_closed_form_solutions_reach_the_pose_exactly(robot: Robot, arm: Agent) 
             pos, rot = pose_errors(robot.ee_pose(reached, arm), target)
             assert pos < 1e-9 and rot < 1e-9
         counted += len(sols)
-    assert counted > 100
+    assert counted > 2000
 
 
 def test_closed_form_moves_only_the_arm_and_picks_the_nearest(robot: Robot) -> None:

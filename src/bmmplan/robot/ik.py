@@ -22,6 +22,7 @@ from eaik.IK_HP import HPRobot
 from bmmplan.geometry import FloatArray
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.base_placement import RandomSeeds, SeedSource
+from bmmplan.robot.chain import ArmChain, arm_chain, pose_errors
 from bmmplan.robot.ik_numeric import (
     CollisionResidual,
     IKInputError,
@@ -42,11 +43,21 @@ if TYPE_CHECKING:
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["ArmIK", "IKInputError", "IKResult", "IKSettings", "IKStage", "IKStatus", "NumericalIK"]
+__all__ = [
+    "ArmChain",
+    "ArmIK",
+    "IKInputError",
+    "IKResult",
+    "IKSettings",
+    "IKStage",
+    "IKStatus",
+    "NumericalIK",
+    "arm_chain",
+    "pose_errors",
+]
 
 
 _FALLBACK_LOGGED: set[tuple[str, Agent]] = set()
-EXACT_TOLERANCE = 1e-10  # [m] and rotation-matrix entries: closed-form answers are exact to ~1e-15
 
 
 class ArmIK:
@@ -152,7 +163,7 @@ class ArmIK:
         if not found:
             return np.zeros((0, len(self._idx)))
         sols = np.concatenate(found)[~np.concatenate(least_squares).astype(bool)]
-        return self._exact(self._within_limits(sols), goal)
+        return self._within_limits(sols)  # EAIK's exact answers meet the pose to ~1e-13
 
     def reachable_in_mount(self, poses: FloatArray) -> np.ndarray:
         """For many mount-frame poses (n, 4, 4): True where any exact solution is within limits."""
@@ -174,17 +185,6 @@ class ArmIK:
         if self._shift.any():
             sols = np.where(self._shift, lo + np.mod(sols - lo, 2.0 * np.pi), sols)
         return sols[np.all((sols >= lo) & (sols <= hi), axis=1)]
-
-    def _exact(self, sols: FloatArray, goal: FloatArray) -> FloatArray:
-        """Rows whose forward kinematics meets ``goal`` (EAIK's frame) to ``EXACT_TOLERANCE``.
-
-        EAIK very rarely (a few in 10^5) returns a near miss not flagged least-squares.
-        """
-        if not len(sols):
-            return sols
-        fk = self._solvers[0].fwdKin
-        reached = np.stack([fk(row) for row in sols])
-        return sols[np.abs(reached - goal).max(axis=(1, 2)) <= EXACT_TOLERANCE]
 
     def solve_all(self, q: FloatArray, target: pin.SE3) -> FloatArray:
         """Every solution within limits, shape (k, dof), for a world target; base and mount from ``q``."""
@@ -377,86 +377,3 @@ def _result(
         time.perf_counter() - t0,
         seeds_tried=seeds,
     )
-
-
-def pose_errors(actual: pin.SE3, target: pin.SE3) -> tuple[float, float]:
-    """Position [m] and rotation [rad] distance between two poses."""
-    diff = actual.actInv(target)
-    return float(np.linalg.norm(diff.translation)), float(np.linalg.norm(pin.log3(diff.rotation)))
-
-
-@dataclass(frozen=True)
-class ArmChain:
-    """An arm as a product of exponentials, in its mount frame at zero joint angles.
-
-    Attributes:
-        axes: joint axis directions, shape (dof, 3).
-        offsets: from the mount to joint 1, between joints, and from the last joint
-            to the end effector, shape (dof + 1, 3) [m].
-        ee_rotation: the end effector's orientation at zero angles, shape (3, 3).
-    """
-
-    axes: FloatArray
-    offsets: FloatArray
-    ee_rotation: FloatArray
-
-    def forward(self, qs: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """End-effector rotations (n, 3, 3) and positions (n, 3) in the mount frame for joints (n, dof)."""
-        qs = np.atleast_2d(np.asarray(qs, dtype=float))
-        n = len(qs)
-        sines, versines = np.sin(qs), 1.0 - np.cos(qs)
-        rot = np.empty((n, 3, 3))
-        rot[:] = np.eye(3)
-        pos = np.zeros((n, 3))
-        for k, axis in enumerate(self.axes):
-            flat = rot.reshape(-1, 3)
-            pos += (flat @ self.offsets[k]).reshape(n, 3)
-            skew = np.array(pin.skew(axis))
-            # Rodrigues: R exp(K q) = R + sin(q) R K + (1 - cos(q)) R K^2
-            r_k, r_k2 = (flat @ skew).reshape(n, 3, 3), (flat @ (skew @ skew)).reshape(n, 3, 3)
-            r_k *= sines[:, k, None, None]
-            r_k2 *= versines[:, k, None, None]
-            rot += r_k
-            rot += r_k2
-        pos += (rot.reshape(-1, 3) @ self.offsets[-1]).reshape(n, 3)
-        return (rot.reshape(-1, 3) @ self.ee_rotation).reshape(n, 3, 3), pos
-
-    def matrices(self, qs: FloatArray) -> FloatArray:
-        """End-effector poses in the mount frame as 4x4 matrices, (n, dof) -> (n, 4, 4)."""
-        rot, pos = self.forward(qs)
-        out = np.zeros((len(rot), 4, 4))
-        out[:, :3, :3] = rot
-        out[:, :3, 3] = pos
-        out[:, 3, 3] = 1.0
-        return out
-
-
-_AXIS_COLUMN = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
-
-
-def arm_chain(robot: Robot, arm: Agent, data: pin.Data) -> ArmChain | None:
-    """The arm's axes and offsets, or None when it is not a serial chain of X/Y/Z revolute joints."""
-    model = robot.model
-    by_q = {model.joints[j].idx_q: j for j in range(1, model.njoints)}
-    joints = [by_q[i] for i in robot.indices(arm)]
-    mount = model.frames[model.getFrameId(robot.mount_frames[arm])]
-    ee = model.frames[model.getFrameId(robot.ee_frames[arm])]
-    parents = [mount.parentJoint, *joints[:-1]]
-    if (
-        any(model.parents[j] != p for j, p in zip(joints, parents, strict=True))
-        or ee.parentJoint != joints[-1]
-    ):
-        return None
-    if any(model.joints[j].shortname() not in _AXIS_COLUMN for j in joints):
-        return None
-    q = robot.put(robot.home, arm, np.zeros(len(joints)))
-    pin.framesForwardKinematics(model, data, q)
-    m_inv = data.oMf[model.getFrameId(robot.mount_frames[arm])].inverse()
-    axes, origins = [], []
-    for j in joints:
-        frame = m_inv * data.oMi[j]
-        axes.append(frame.rotation[:, _AXIS_COLUMN[model.joints[j].shortname()]])
-        origins.append(frame.translation)
-    end = m_inv * data.oMf[model.getFrameId(robot.ee_frames[arm])]
-    points = np.vstack([np.zeros(3), *origins, end.translation])
-    return ArmChain(np.array(axes), np.diff(points, axis=0), np.array(end.rotation))

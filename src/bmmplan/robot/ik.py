@@ -203,7 +203,8 @@ class ArmIK:
 
         Returns:
             ``SUCCESS`` at stage ``CLOSED_FORM``, else ``UNREACHABLE`` or ``IN_COLLISION``
-            (``q`` then the input, or the nearest colliding candidate).
+            (``q`` then the input, or the nearest colliding candidate). An arm without a
+            closed form answers with :meth:`NumericalIK.solve`'s result and stages.
         """
         t0 = time.perf_counter()
         q0 = np.asarray(q, dtype=float)

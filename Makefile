@@ -14,7 +14,8 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/bmmplan robot
+	$(BIN)/bmmplan solve --out bmmplan-out
+	@echo "outputs in bmmplan-out/: solution.json trajectory.csv schedule.png replay.html tree.html"
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks scripts examples
@@ -26,6 +27,8 @@ test: lint
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/foundation.py
+	$(BIN)/python benchmarks/spatial.py
+	$(BIN)/python benchmarks/motion.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

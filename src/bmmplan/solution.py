@@ -64,13 +64,17 @@ def _held(state: WorldState, problem: Problem) -> list[dict[str, Any]]:
 
 
 def events(plan: Plan, problem: Problem) -> list[dict[str, Any]]:
-    """Grasp and release events, in time order, with the object's world pose."""
+    """Grasp and release events, in time order, with the object's world pose.
+
+    They are the changes of what the segments carry: held objects and what
+    rests on them (which the carrying arm takes along).
+    """
     out: list[dict[str, Any]] = []
     prev: dict[str, frozenset[Agent]] = {}
     prev_state: WorldState | None = None
     marks = [(s.start, s.segment.state) for s in plan.segments] + [(plan.cost, plan.final_state)]
     for t, state in marks:
-        now = {h.object: h.arms for h in state.holdings}
+        now = {a.name: a.holding_arms() for a in state.attachments(problem)}
         for name, arms in prev.items():
             if name not in now or now[name] != arms:
                 out.append(_event(t, "release", name, arms, state))

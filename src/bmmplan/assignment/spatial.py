@@ -526,7 +526,7 @@ def holding_state(
     holdings = (*others, Holding(task.object, grips, task.name))
     arms = {a for a, _ in grips}
     released = tuple((o, a) for o, a in state.released if a not in arms)
-    return state.evolve(holdings=holdings, released=released)
+    return state.lifted(task.object).evolve(holdings=holdings, released=released)
 
 
 def symbolic_keyframes(

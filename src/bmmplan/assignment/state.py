@@ -62,6 +62,8 @@ class WorldState:
         assignments: every task assigned so far, in order.
         released: objects just let go of, with the arm that held them: its gripper
             still touches the object at the start of that arm's next motion.
+        supports: (object, the object it rests on): it moves with its support
+            until it is grasped itself.
     """
 
     q: FloatArray | None
@@ -69,11 +71,35 @@ class WorldState:
     holdings: tuple[Holding, ...] = ()
     assignments: tuple[Assignment, ...] = ()
     released: tuple[tuple[str, Agent], ...] = ()
+    supports: tuple[tuple[str, str], ...] = ()
 
     @staticmethod
     def initial(problem: Problem, q: FloatArray | None) -> WorldState:
         """The state before any task: objects at their initial poses, nothing held."""
-        return WorldState(q, tuple((o.name, o.pose) for o in problem.objects))
+        supports = tuple((o.name, o.rests_on) for o in problem.objects if o.rests_on is not None)
+        return WorldState(q, tuple((o.name, o.pose) for o in problem.objects), supports=supports)
+
+    def riders(self, name: str) -> list[str]:
+        """Objects resting on ``name``, directly or through others, nearest first."""
+        out: list[str] = []
+        frontier = [name]
+        while frontier:
+            below = frontier.pop(0)
+            above = [d for d, s in self.supports if s == below and d not in out]
+            out += above
+            frontier += above
+        return out
+
+    def lifted(self, name: str) -> WorldState:
+        """A copy in which ``name`` no longer rests on anything (it has been grasped)."""
+        return self.evolve(supports=tuple((d, s) for d, s in self.supports if d != name))
+
+    def carried(self) -> set[str]:
+        """Objects that move with the hands: the held ones and what rests on them."""
+        out = {h.object for h in self.holdings}
+        for h in self.holdings:
+            out.update(self.riders(h.object))
+        return out
 
     def pose(self, name: str) -> Pose:
         """An object's current world pose."""
@@ -121,7 +147,7 @@ class WorldState:
         Grippers that just let go of an object, and those about to close on one
         (``grasping``: object and arms), may touch that object.
         """
-        held = {h.object for h in self.holdings}
+        held = self.carried()
         free = tuple(ob for ob in problem.object_obstacles(dict(self.poses)) if ob.name not in held)
         scene = problem.scene.with_obstacles(*free)
         touching = list(self.released)
@@ -133,12 +159,17 @@ class WorldState:
         return scene
 
     def attachments(self, problem: Problem) -> tuple[Attachment, ...]:
-        """Every held object as an attachment to its carrying arm."""
+        """Every held object, and what rests on it, as an attachment to the carrying arm."""
         out = []
         for h in self.holdings:
             obj = problem.object(h.object)
             arm, grasp = h.grips[0]
-            out.append(Attachment(obj.name, obj.shape, arm, grasp.object_to_ee.inverse(), h.arms))
+            ee_to_obj = grasp.object_to_ee.inverse()
+            out.append(Attachment(obj.name, obj.shape, arm, ee_to_obj, h.arms))
+            to_obj = self.pose(obj.name).inverse()
+            for name in self.riders(obj.name):
+                rider = problem.object(name)
+                out.append(Attachment(name, rider.shape, arm, ee_to_obj * (to_obj * self.pose(name))))
         return tuple(out)
 
     def signature(self) -> bytes:
@@ -148,6 +179,7 @@ class WorldState:
         parts += [
             f"{h.object}:{[(a.value, g.name) for a, g in h.grips]}:{h.still}".encode() for h in self.holdings
         ]
+        parts += [f"{d}@{s}".encode() for d, s in self.supports]
         return b"|".join(parts)
 
 

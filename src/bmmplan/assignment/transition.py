@@ -44,5 +44,10 @@ def advance(
             kept.append(Holding(h.object, h.grips, h.task, still=False))
         else:
             released += [(h.object, a) for a in h.arms]
-    out = state.evolve(q=q_post, holdings=tuple(kept), assignments=assignments, released=tuple(released))
+    out = state.lifted(task.object).evolve(
+        q=q_post, holdings=tuple(kept), assignments=assignments, released=tuple(released)
+    )
+    shift = post_pose * state.pose(task.object).inverse()  # what rests on the object comes along
+    for name in out.riders(task.object):
+        out = out.with_pose(name, shift * out.pose(name))
     return out.with_pose(task.object, post_pose)

@@ -81,6 +81,7 @@ class _Context:
             for i, o in enumerate(spec.scene.obstacles)
         )
         objects = tuple(self.object(o, f"objects[{i}]") for i, o in enumerate(spec.objects))
+        self.supports(objects)
         tasks = tuple(self.task(t, f"tasks[{i}]", objects) for i, t in enumerate(spec.tasks))
         network = TaskNetwork(tasks, tuple(relation(r) for r in spec.relations))
         check_network(network, source=self.source)
@@ -166,7 +167,33 @@ class _Context:
                 )
             seen[g.name] = j
         grasps = tuple(Grasp(g.name, to_pose(g.pose), Agent(g.arm) if g.arm else None) for g in spec.grasps)
-        return ObjectSpec(spec.name, self.shape(spec.shape, f"{field}.shape"), to_pose(spec.pose), grasps)
+        shape = self.shape(spec.shape, f"{field}.shape")
+        return ObjectSpec(spec.name, shape, to_pose(spec.pose), grasps, spec.rests_on)
+
+    def supports(self, objects: tuple[ObjectSpec, ...]) -> None:
+        """Every ``rests_on`` names another object, and no object rests on itself through others."""
+        names = [o.name for o in objects]
+        for i, obj in enumerate(objects):
+            if obj.rests_on is None:
+                continue
+            if obj.rests_on == obj.name or obj.rests_on not in names:
+                known = ", ".join(n for n in names if n != obj.name) or "none"
+                raise self.error(
+                    f"objects[{i}].rests_on",
+                    f"unknown object {obj.rests_on!r}; other objects: {known}",
+                    "another object's name",
+                )
+            chain: list[str] = [obj.name]
+            below: str | None = obj.rests_on
+            while below is not None:
+                if below in chain:
+                    raise self.error(
+                        f"objects[{i}].rests_on",
+                        f"objects rest on each other in a circle: {' -> '.join([*chain, below])}",
+                        "objects resting on others without a circle",
+                    )
+                chain.append(below)
+                below = objects[names.index(below)].rests_on
 
     def task(self, spec: TaskFileSpec, field: str, objects: tuple[ObjectSpec, ...]) -> TaskSpec:
         known = {o.name: o for o in objects}

@@ -272,7 +272,11 @@ def _dump_object(obj: ObjectSpec) -> dict[str, Any]:
         if g.arm is not None:
             grasp["arm"] = g.arm.value
         grasps.append(grasp)
-    return {"name": obj.name, "shape": _dump_shape(obj.shape), "pose": obj.pose.as_list(), "grasps": grasps}
+    out: dict[str, Any] = {"name": obj.name, "shape": _dump_shape(obj.shape), "pose": obj.pose.as_list()}
+    out["grasps"] = grasps
+    if obj.rests_on is not None:
+        out["rests_on"] = obj.rests_on
+    return out
 
 
 def _dump_task(task: TaskSpec) -> dict[str, Any]:

@@ -48,12 +48,17 @@ class Grasp:
 
 @dataclass(frozen=True)
 class ObjectSpec:
-    """A rigid object: shape, initial world pose and grasps."""
+    """A rigid object: shape, initial world pose and grasps.
+
+    ``rests_on`` names another object this one rests on or in (a lid on its box, a
+    part in it): it moves with that object until it is grasped itself.
+    """
 
     name: str
     shape: Shape
     pose: Pose
     grasps: tuple[Grasp, ...]
+    rests_on: str | None = None
 
     def grasps_for(self, arm: Agent) -> tuple[Grasp, ...]:
         """The grasps an arm may use."""

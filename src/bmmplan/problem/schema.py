@@ -185,6 +185,9 @@ class ObjectFileSpec(FileModel):
     shape: ShapeSpec
     pose: PoseValues = Field(description="initial world pose")
     grasps: list[GraspSpec] = Field(min_length=1)
+    rests_on: Name | None = Field(
+        None, description="another object this one rests on (or in): it moves with it until grasped itself"
+    )
 
 
 class AgentsNeed(FileModel):

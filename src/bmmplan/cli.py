@@ -170,6 +170,7 @@ def main() -> None:
 
 
 def _register() -> None:
+    from bmmplan.cli_bench import bench
     from bmmplan.cli_capmap import capmap_app
     from bmmplan.cli_solve import scenarios, solve
     from bmmplan.cli_validate import validate
@@ -178,6 +179,7 @@ def _register() -> None:
     app.command()(scenarios)
     app.add_typer(capmap_app, name="capmap")
     app.command()(validate)
+    app.command()(bench)
 
 
 _register()

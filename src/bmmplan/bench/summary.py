@@ -1,0 +1,143 @@
+"""The benchmark's numbers as JSON data: per mode medians, ranges, solved fractions, ratios.
+
+The layout of ``bench.json``::
+
+    {"format": "bmmplan-bench/1", "machine": {...}, "settings": {...},
+     "scenarios": {NAME: {"full": MODE, "baseline": MODE, "oracle": MODE}},
+     "ratios": {NAME: {"full/baseline": RATIO, "full/oracle": RATIO}},
+     "paper": {NAME: {"task": ..., "with_s": ..., "without_s": ...}},
+     "overall": {...}, "runs": [RUN, ...], "scaling": {...}}
+
+MODE holds ``time_s_median`` (``_min``, ``_max``), ``planner_calls_median``,
+``ik_calls_median``, ``cost_s_median``, ``solved`` (the fraction of seeds with a
+valid plan), ``invalid`` (plans the validator rejected) and ``runs``. A run that
+did not solve counts with its time limit; a ratio whose denominator has such
+runs is an upper bound (``bound: "upper"``), and one whose numerator has them
+is not given.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import shutil
+import statistics
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from bmmplan.bench.runner import BenchResult, Outcome, RunRecord
+
+FORMAT = "bmmplan-bench/1"
+
+# The paper's Table II [s] (MATLAB, Intel Xeon 3.5 GHz): with / without spatial checks and caching.
+PAPER: dict[str, dict[str, Any]] = {
+    "long_part": {"task": "Task 1", "with_s": 32.3, "without_s": 479.7},
+    "rod_from_box": {"task": "Task 2", "with_s": 15.3, "without_s": 257.5},
+    "box_assembly": {"task": "Task 3", "with_s": 71.9, "without_s": 921.3},
+    "attach_board": {"task": "Fig. 1 example", "with_s": None, "without_s": None},
+}
+PAPER_SAVING_TEXT = 0.86  # "about 86% lower" in the paper's text
+
+
+def _median(values: Sequence[float]) -> float | None:
+    return float(statistics.median(values)) if values else None
+
+
+def mode_summary(runs: Sequence[RunRecord]) -> dict[str, Any]:
+    """Medians and ranges over the seeds of one scenario in one mode."""
+    times = [r.time_s for r in runs]
+    solved = [r for r in runs if r.solved]
+    return {
+        "runs": len(runs),
+        "solved": len(solved) / len(runs) if runs else 0.0,
+        "invalid": sum(r.outcome is Outcome.INVALID for r in runs),
+        "time_limit_s": runs[0].time_limit_s if runs else None,
+        "time_s_median": _median(times),
+        "time_s_min": min(times, default=None),
+        "time_s_max": max(times, default=None),
+        "setup_s_median": _median([r.setup_s for r in runs]),
+        "planner_calls_median": _median([r.counts.get("planner_calls", 0) for r in runs]),
+        "planner_calls_min": min((r.counts.get("planner_calls", 0) for r in runs), default=None),
+        "planner_calls_max": max((r.counts.get("planner_calls", 0) for r in runs), default=None),
+        "p2p_failed_median": _median([r.counts.get("p2p_failed", 0) for r in runs]),
+        "ik_calls_median": _median([r.counts.get("ik_calls", 0) for r in runs]),
+        "cost_s_median": _median([r.cost_s for r in solved if r.cost_s is not None]),
+        "validation_s_median": _median([r.validation_s for r in solved]),
+    }
+
+
+def ratio(num: dict[str, Any], den: dict[str, Any], key: str) -> dict[str, Any]:
+    """``num[key] / den[key]`` of two mode summaries, with its bound when runs did not solve."""
+    a, b = num.get(key), den.get(key)
+    if a is None or b is None or b == 0 or num["solved"] < 1:
+        return {"value": None, "bound": "none", "why": "the numerator has unsolved runs or no data"}
+    return {"value": a / b, "bound": "upper" if den["solved"] < 1 else "exact"}
+
+
+def scenario_ratios(modes: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """full/baseline and full/oracle for time and planner calls."""
+    out: dict[str, Any] = {}
+    for other in ("baseline", "oracle"):
+        if "full" in modes and other in modes:
+            out[f"full/{other}"] = {
+                "time": ratio(modes["full"], modes[other], "time_s_median"),
+                "planner_calls": ratio(modes["full"], modes[other], "planner_calls_median"),
+            }
+    return out
+
+
+def overall(ratios: dict[str, Any]) -> dict[str, Any]:
+    """The mean saving of full over baseline, like the paper's "about 86%"."""
+    exact = [r["full/baseline"]["time"]["value"] for r in ratios.values() if "full/baseline" in r]
+    known = [v for v in exact if v is not None]
+    paper = [p["with_s"] / p["without_s"] for p in PAPER.values() if p["with_s"] is not None]
+    return {
+        "mean_saving": 1 - sum(known) / len(known) if known else None,
+        "scenarios_in_mean": len(known),
+        "max_full_over_baseline": max(known, default=None),
+        "paper_mean_saving_from_table": 1 - sum(paper) / len(paper),
+        "paper_saving_in_text": PAPER_SAVING_TEXT,
+    }
+
+
+def bench_summary(result: BenchResult, machine: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The whole ``bench.json`` for one benchmark run."""
+    scenarios: dict[str, dict[str, Any]] = {}
+    for name in dict.fromkeys(r.scenario for r in result.records):
+        modes = dict.fromkeys(r.mode for r in result.records if r.scenario == name)
+        scenarios[name] = {m: mode_summary(result.runs(name, m)) for m in modes}
+    ratios = {name: scenario_ratios(modes) for name, modes in scenarios.items()}
+    settings = asdict(result.settings)
+    settings["modes"] = [m.value for m in result.settings.modes]
+    return {
+        "format": FORMAT,
+        "machine": machine if machine is not None else machine_facts(),
+        "settings": settings,
+        "wall_s": result.wall_s,
+        "scenarios": scenarios,
+        "ratios": ratios,
+        "paper": {name: PAPER[name] for name in scenarios if name in PAPER},
+        "overall": overall(ratios),
+        "runs": [r.as_dict() for r in result.records],
+    }
+
+
+def machine_facts() -> dict[str, Any]:
+    """What the numbers were measured on: CPU, cores, load, Python, GPU."""
+    cpu = platform.processor() or platform.machine()
+    info = Path("/proc/cpuinfo")
+    if info.exists():
+        for line in info.read_text(errors="replace").splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
+        "python": platform.python_version(),
+        "system": f"{platform.system()} {platform.release()}",
+        "gpu": "NVIDIA (nvidia-smi found)" if shutil.which("nvidia-smi") else "none found",
+    }

@@ -1,0 +1,161 @@
+"""The ``bench`` command (registered on the app in :mod:`bmmplan.cli`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+
+from bmmplan.errors import BmmplanError
+
+if TYPE_CHECKING:
+    from bmmplan.bench.runner import BenchSettings, RunRecord
+    from bmmplan.bench.scaling_run import ScalingPoint, ScalingSettings
+
+
+def _names(text: str) -> tuple[str, ...]:
+    return tuple(part.strip() for part in text.split(",") if part.strip())
+
+
+def _sizes(text: str) -> tuple[int, ...]:
+    """Task counts from ``4,8,16``.
+
+    Raises:
+        BmmplanError: a part that is not a whole number.
+    """
+    try:
+        return tuple(int(part) for part in _names(text))
+    except ValueError:
+        raise BmmplanError(f"--scaling: expected task counts such as 4,8,16, got {text!r}") from None
+
+
+def _modes(text: str) -> tuple[str, ...]:
+    known = ("full", "baseline", "oracle")
+    modes = _names(text)
+    bad = [m for m in modes if m not in known]
+    if bad or not modes:
+        raise BmmplanError(
+            f"--modes: unknown mode(s) {', '.join(bad) or '(none)'}; known: {', '.join(known)}"
+        )
+    return modes
+
+
+def bench(
+    scenarios: Annotated[
+        str, typer.Option("--scenarios", help="Comma-separated built-in scenarios (default: all).")
+    ] = "",
+    seeds: Annotated[int, typer.Option("--seeds", help="Seeds 0..N-1, the same for every mode.")] = 3,
+    out: Annotated[Path, typer.Option("--out", help="Where bench.json, bench.md, bench.png go.")] = Path(
+        "bmmplan-bench"
+    ),
+    time_limit: Annotated[
+        float, typer.Option("--time-limit", help="t_max of full and oracle, in seconds.")
+    ] = 60.0,
+    baseline_time_limit: Annotated[
+        float, typer.Option("--baseline-time-limit", help="t_max of the baseline, in seconds.")
+    ] = 300.0,
+    modes: Annotated[str, typer.Option("--modes", help="Modes to run (oracle needs full).")] = (
+        "full,baseline,oracle"
+    ),
+    capmap: Annotated[
+        bool, typer.Option("--capmap/--no-capmap", help="Full and oracle query the capability maps.")
+    ] = True,
+    table: Annotated[bool, typer.Option("--table/--no-table", help="Run the Table II comparison.")] = True,
+    scaling: Annotated[
+        str,
+        typer.Option("--scaling", help="Also run the scaling benchmark on these task counts, e.g. 4,8,16."),
+    ] = "",
+    scaling_time_limit: Annotated[
+        float, typer.Option("--scaling-time-limit", help="t_max of each scaling size, in seconds.")
+    ] = 600.0,
+) -> None:
+    """Benchmark full vs baseline vs oracle (the paper's Table II), and optionally the scaling."""
+    from bmmplan.bench.suite import run_suite
+    from bmmplan.cli import fail
+
+    try:
+        table_settings = (
+            _table_settings(scenarios, seeds, time_limit, baseline_time_limit, modes, capmap)
+            if table
+            else None
+        )
+        scaling_settings = _scaling_settings(scaling, scaling_time_limit, capmap)
+        if table_settings is None and scaling_settings is None:
+            raise BmmplanError("nothing to run: --no-table and no --scaling sizes")
+        data = run_suite(table_settings, scaling_settings, out, _print_run, _print_size)
+    except BmmplanError as exc:
+        raise fail(str(exc)) from None
+    except OSError as exc:
+        raise fail(f"{out}: cannot write the report: {exc}") from None
+    _summary(data, out)
+
+
+def _table_settings(
+    scenarios: str, seeds: int, limit: float, baseline_limit: float, modes: str, capmap: bool
+) -> BenchSettings:
+    from bmmplan.bench.runner import BenchSettings
+    from bmmplan.search_setup import Mode
+
+    settings = BenchSettings(
+        scenarios=_names(scenarios),
+        seeds=seeds,
+        time_limit=limit,
+        baseline_time_limit=baseline_limit,
+        use_capability_map=capmap,
+        modes=tuple(Mode(m) for m in _modes(modes)),
+    )
+    settings.names()  # unknown scenarios fail here, before any run
+    return settings
+
+
+def _scaling_settings(sizes: str, limit: float, capmap: bool) -> ScalingSettings | None:
+    from bmmplan.bench.scaling import TASKS_PER_MOTIF
+    from bmmplan.bench.scaling_run import ScalingSettings
+
+    counts = _sizes(sizes)
+    if not counts:
+        return None
+    bad = [n for n in counts if n < TASKS_PER_MOTIF or n % TASKS_PER_MOTIF]
+    if bad:
+        raise BmmplanError(f"--scaling: task counts must be positive multiples of 4, got {bad}")
+    if limit <= 0:
+        raise BmmplanError(f"--scaling-time-limit: expected a positive number of seconds, got {limit}")
+    return ScalingSettings(sizes=counts, time_limit=limit, use_capability_map=capmap)
+
+
+def _print_run(record: RunRecord) -> None:
+    from bmmplan.cli import console
+
+    cost = f", plan {record.cost_s:.1f} s" if record.cost_s is not None else ""
+    console.print(
+        f"{record.scenario:<14} {record.mode:<9} seed {record.seed}: {record.outcome.value:<8} "
+        f"{record.time_s:8.2f} s, planner calls {record.counts.get('planner_calls', 0)}, "
+        f"IK calls {record.counts.get('ik_calls', 0)}{cost}",
+        highlight=False,
+    )
+    for line in record.violations:
+        console.print(f"    [red]violation[/] {line}", highlight=False)
+
+
+def _print_size(point: ScalingPoint) -> None:
+    from bmmplan.cli import console
+
+    console.print(
+        f"scaling {point.tasks:>3} tasks: {'solved' if point.solved else point.search_status:<8} "
+        f"{point.time_s:8.2f} s, planner calls {point.planner_calls}, peak RSS {point.rss_peak_mb:.0f} MiB",
+        highlight=False,
+    )
+
+
+def _summary(data: dict[str, Any], out: Path) -> None:
+    from rich.markdown import Markdown
+
+    from bmmplan.bench.report import scaling_table, table_ii
+    from bmmplan.cli import console
+
+    if data["scenarios"]:
+        console.print(Markdown(table_ii(data)))
+    if "scaling" in data:
+        console.print(Markdown(scaling_table(data["scaling"])))
+    console.print(f"report: {out / 'bench.json'}, {out / 'bench.md'}, {out / 'bench.png'}", highlight=False)

@@ -12,6 +12,7 @@ from bmmplan.bench.scaling_run import ScalingSettings, run_scaling
 from bmmplan.cli import app
 
 
+@pytest.mark.slow
 def test_tiny_bench_writes_json_markdown_and_plot(tmp_path: Path) -> None:
     """One scenario, one seed, full and oracle, plus 4-task scaling: exit 0 and the three files."""
     args = ["bench", "--scenarios", "attach_board", "--seeds", "1", "--modes", "full,oracle"]
@@ -47,6 +48,7 @@ def test_bad_options_exit_2_with_a_message(args: list[str], message: str, tmp_pa
     assert "Traceback" not in result.output and not (tmp_path / "bench.json").exists()
 
 
+@pytest.mark.slow
 def test_scaling_size_runs_in_its_own_process() -> None:
     """An isolated size solves in a spawned process and reports its own peak memory."""
     data = run_scaling(ScalingSettings(sizes=(4,), time_limit=60))

@@ -142,4 +142,5 @@ def collect_stats(parts: Components, elapsed: float) -> dict[str, Any]:
         "windows_failed": m.windows_failed,
         "cache_hits": m.cache_hits,
         "timing_calls": m.timing_calls,
+        "timing_fallbacks": m.timing_fallbacks,
     }

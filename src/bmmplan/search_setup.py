@@ -91,13 +91,17 @@ def start_configuration(problem: Problem, robot: Robot) -> np.ndarray:
 def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -> Components:
     """Assemble the spatial check, the motion layer and the start state for a search."""
     rng = np.random.default_rng(settings.seed)
-    ik = NumericalIK(robot, settings.ik)
     arm_ik = {arm: ArmIK(robot, arm, settings.closed_form_samples) for arm in ARMS}
     maps = {}
+    seeder = None
     if settings.mode is not Mode.BASELINE and settings.spatial.use_capability_map:
+        from bmmplan.robot.base_placement import MapSeeds, MixedSeeds, RandomSeeds
         from bmmplan.robot.capability import CapabilityMap
 
         maps = {arm: CapabilityMap.load_or_build(robot, arm, settings.capability) for arm in ARMS}
+        # base poses from the inverse maps, alternating with random ones
+        seeder = MixedSeeds(RandomSeeds(robot, settings.ik.base_radius), MapSeeds(robot, maps, arm_ik))
+    ik = NumericalIK(robot, settings.ik, seeder=seeder)
     checkers = CheckerCache(robot, settings.spatial.padding)
     baseline = settings.mode is Mode.BASELINE
     spatial_settings = settings.spatial

@@ -51,6 +51,9 @@ class SpatialSettings:
 
     Attributes:
         use_capability_map: query the map before closed-form IK for single-arm sets.
+        capmap_prune_below: a single-arm node is pruned when its pose's reachability
+            index on the map is below this; above it, closed-form IK decides (the map's
+            cells are coarse: near its threshold it errs both ways).
         closed_form: solve single-arm sets in closed form (else numerically, from
             random seeds: the baseline's goal sampling).
         pre_tolerance: how far [m] / [rad] the object may be from a listed pre pose.
@@ -62,6 +65,7 @@ class SpatialSettings:
     """
 
     use_capability_map: bool = True
+    capmap_prune_below: float = 0.3
     closed_form: bool = True
     pre_tolerance: float = 1e-3
     padding: float = 0.0
@@ -199,7 +203,7 @@ class SpatialChecker:
             targets = {
                 a: t.to_se3() for a, t in grip_targets(pre_pose, grips).items() if a in approach_set.agents
             }
-            guided = self._guided_seed(q0, approach_set, targets, self._lookahead_targets(task, kf))
+            guided = self._seed_back_from_post(task, agent_set, state, grips, kf)
             seeds = self.numeric.seeder.seeds(
                 q0, approach_set, targets, self.rng, self.settings.lookahead_seeds
             )
@@ -369,7 +373,9 @@ class SpatialChecker:
         ):
             return result
         se3 = {a: t.to_se3() for a, t in targets.items()}
-        guided = self._guided_seed(q, agent_set, se3, self._lookahead_targets(task, keyframes(result)))
+        guided = self._guided_seed(
+            q, agent_set, se3, self._lookahead_targets(task, keyframes(result)), checker
+        )
         seeds = self.numeric.seeder.seeds(q, agent_set, se3, self.rng, self.settings.lookahead_seeds)
         for seed in [g for g in (guided,) if g is not None] + list(seeds):
             again = self._ik(seed, agent_set, targets, checker)
@@ -384,31 +390,63 @@ class SpatialChecker:
         succ = net.immediate_successor(task.name)
         return ", ".join([*net.embedded_in(task.name), *([succ] if succ else [])])
 
+    def _seed_back_from_post(
+        self,
+        task: TaskSpec,
+        agent_set: AgentSet,
+        state: WorldState,
+        grips: tuple[tuple[Agent, Grasp], ...],
+        kf: KeyFrames,
+    ) -> FloatArray | None:
+        """A start seed for a task whose path moves the base: solve the end with the
+        free arm at its next target, then move that base back by the object's travel."""
+        ahead = self._lookahead_targets(task, kf)
+        if not ahead:
+            return None
+        moving = holding_state(self.problem, state, task, grips)
+        checker = self.checkers.get(moving.scene(self.problem, self.robot), moving.attachments(self.problem))
+        targets = {a: t.to_se3() for a, t in grip_targets(kf.post_pose, grips).items()}
+        end = self._guided_seed(kf.q_post, agent_set, targets, ahead, checker)
+        if end is None:
+            return None
+        travel = np.subtract(kf.post_pose.position, kf.pre_pose.position)
+        bx, by, _ = self.robot.indices(Agent.BASE)
+        end[bx] -= travel[0]
+        end[by] -= travel[1]
+        return end
+
     def _guided_seed(
         self,
         q: FloatArray,
         agent_set: AgentSet,
         targets: Mapping[Agent, pin.SE3],
         ahead: Mapping[Agent, pin.SE3],
+        checker: CollisionChecker,
     ) -> FloatArray | None:
         """A seed whose base also lets the free arm reach what comes next.
 
-        IK over the set plus the free arm, with the free arm aimed at its next
-        target; the free arm's joints are then put back where they are.
+        Collision-aware IK over the set plus the free arm, with the free arm aimed
+        at its next target; a free arm outside the set is then put back where it is.
         """
         if not ahead:
             return None
         full = self.robot.agent_set(frozenset(ahead) | agent_set.agents)
         self.stats.numeric_calls += 1
-        result = self.numeric.refine(q, full, {**targets, **ahead})
+        result = self.numeric.solve(q, full, {**targets, **ahead}, checker, self.rng)
         seed = np.array(result.q, dtype=float)
         for arm in ahead:
-            idx = list(self.robot.indices(arm))
-            seed[idx] = q[idx]
+            if arm not in agent_set.agents:  # an arm outside the set keeps its joints
+                idx = list(self.robot.indices(arm))
+                seed[idx] = q[idx]
         return seed
 
-    def _lookahead_targets(self, task: TaskSpec, kf: KeyFrames) -> dict[Agent, pin.SE3]:
-        """The free arm's first target in what comes next (see :meth:`_lookahead`)."""
+    def _lookahead_targets(
+        self, task: TaskSpec, kf: KeyFrames, at: Pose | None = None
+    ) -> dict[Agent, pin.SE3]:
+        """The free arm's first target in what comes next (see :meth:`_lookahead`).
+
+        A hand-over's grasp is taken on the object at ``at`` (default: its post pose).
+        """
         net = self.problem.network
         holding = {a for a, _ in kf.grips}
         free = [a for a in (Agent.LEFT, Agent.RIGHT) if a not in holding]
@@ -423,7 +461,7 @@ class SpatialChecker:
             obj = self.problem.object(task.object)
             for arm in free:
                 for g in obj.grasps_for(arm):
-                    return {arm: (kf.post_pose * g.object_to_ee).to_se3()}
+                    return {arm: ((at or kf.post_pose) * g.object_to_ee).to_se3()}
         return {}
 
     def _lookahead(self, task: TaskSpec, kf: KeyFrames) -> bool:
@@ -468,7 +506,9 @@ class SpatialChecker:
     def _reachable(self, arm: Agent, q: FloatArray, target: pin.SE3) -> bool:
         if arm in self.capability:
             self.stats.capmap_queries += 1
-            return bool(self.capability[arm].query_world(q, [target])[0][0])
+            _, index = self.capability[arm].query_world(q, [target])
+            if float(index[0]) < self.settings.capmap_prune_below:  # the map rules it out
+                return False
         self.stats.closed_form_calls += 1
         return len(self.arm_ik[arm].solve_all(q, target)) > 0
 
@@ -487,11 +527,11 @@ class SpatialChecker:
             arm = arms[0]
             if self.settings.use_capability_map and arm in self.capability:
                 self.stats.capmap_queries += 1
-                reachable, _ = self.capability[arm].query_world(q, [se3[arm]])
-                if not bool(reachable[0]):
+                _, index = self.capability[arm].query_world(q, [se3[arm]])
+                if float(index[0]) < self.settings.capmap_prune_below:
                     return PruneReason(
                         Rule.CAPABILITY_MAP,
-                        f"{arm.value} arm cannot reach the pose from here",
+                        f"{arm.value} arm cannot reach the pose from here (reachability {float(index[0]):.2f})",
                         Pose.from_se3(se3[arm]),
                     )
             self.stats.closed_form_calls += 1

@@ -135,6 +135,9 @@ class ConstrainedSettings:
             solutions, on the straight joint-space segment [m].
         max_halvings: how often a step may be halved before the path is given up.
         resolution: collision-checking step along each segment [rad, m].
+        step_tolerance: an IK step whose end effector stops this close to its target
+            [m] (ten times this in [rad]) is accepted even when the solver's own,
+            tighter tolerance is not met.
         start_tolerance: how far the start's end effectors may be from their
             targets at s = 0 [m]; the rotation tolerance is ten times this in [rad].
         time_per_agent: time limit per moving agent [s].
@@ -146,6 +149,7 @@ class ConstrainedSettings:
     path_tolerance: float = 5e-4
     max_halvings: int = 8
     resolution: float = 0.02
+    step_tolerance: float = 1e-4
     start_tolerance: float = 1e-3
     time_per_agent: float = 1.0
 
@@ -252,7 +256,12 @@ class _Follower:
             seed[self.base_idx] = self.request.base_at(s_next)
         result = self.ik.refine(seed, self.solve_set, self.request.targets(s_next))
         self.ik_calls += 1
-        if not result.ok:
+        # a step that stalls just short of the IK's tolerance is still on the path
+        close = (
+            result.position_error <= self.cfg.step_tolerance
+            and result.rotation_error <= 10 * self.cfg.step_tolerance
+        )
+        if not (result.ok or close):
             return (
                 None,
                 f"no IK solution (closest {result.position_error:.2g} m, {result.rotation_error:.2g} rad)",

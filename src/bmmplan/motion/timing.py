@@ -71,6 +71,8 @@ class TimingSettings:
     Attributes:
         velocity_scale: fraction of each joint's velocity limit to use, in (0, 1].
         acceleration_scale: fraction of each joint's acceleration limit to use, in (0, 1].
+        spline: try TOPP-RA along a spline through the waypoints (it cuts the path's
+            corners); when False, only stop-and-go along the straight segments.
         knot_spacing: longest joint-space distance between spline knots [rad, m].
         sample_dt: sampling period of the output trajectory [s].
         max_gridpoints: cap on TOPP-RA's grid size (its cost grows linearly with it).
@@ -78,6 +80,7 @@ class TimingSettings:
 
     velocity_scale: float = 1.0
     acceleration_scale: float = 1.0
+    spline: bool = True
     knot_spacing: float = 0.1
     sample_dt: float = 0.01
     max_gridpoints: int = 2000
@@ -140,9 +143,11 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     import toppra  # lazily: toppra imports matplotlib, which the core must not load
 
     try:
-        optimal = _toppra(sub, vlim, alim, cfg)
+        optimal = _toppra(sub, vlim, alim, cfg) if cfg.spline else None
     except (ValueError, RuntimeError, ArithmeticError, toppra.exceptions.ToppraError) as exc:
         optimal, message = None, f"TOPP-RA raised {type(exc).__name__}: {exc}"
+    if optimal is None and not cfg.spline:
+        message = "the spline is turned off: the path's own straight segments"
     if optimal is None:
         status, message = TimingStatus.FALLBACK, message or "TOPP-RA found no parameterisation"
         logger.debug("timing fallback: %s", message)

@@ -24,7 +24,7 @@ from bmmplan.assignment.spatial import CheckerCache, SpatialChecker, holding_sta
 from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.transition import advance
 from bmmplan.geometry import FloatArray
-from bmmplan.motion.p2p import P2PSettings, plan_p2p
+from bmmplan.motion.p2p import P2PSettings, first_invalid_step, plan_p2p
 from bmmplan.motion.result import MotionResult, MotionStatus, Trajectory
 from bmmplan.motion.timing import TimingSettings, time_parameterize
 from bmmplan.problem.model import Problem
@@ -77,16 +77,23 @@ class WindowPlan:
 def _p2p_defaults() -> P2PSettings:
     # Plan at 5 cm / 0.05 rad steps: the planner re-checks its final path at
     # 5 mm, so the coarser search only saves collision checks (about 1.7x faster).
-    return P2PSettings(resolution=0.05)
+    # 2 s per moving agent (2 : 4 : 6 s): an arm reaching past the other arm and a
+    # held object took RRTConnect up to 2.5 s here.
+    return P2PSettings(resolution=0.05, time_per_agent=2.0)
 
 
 @dataclass(frozen=True)
 class MotionSettings:
-    """Settings of the motion layer: its planners, timing and cache."""
+    """Settings of the motion layer: its planners, timing and cache.
+
+    ``verify_resolution`` [rad, m] is the step at which every timed trajectory is
+    checked for collision before it is accepted.
+    """
 
     p2p: P2PSettings = field(default_factory=_p2p_defaults)
     timing: TimingSettings = field(default_factory=TimingSettings)
     cache: bool = True
+    verify_resolution: float = 0.01
 
 
 @dataclass
@@ -97,6 +104,7 @@ class MotionStats:
     p2p_failed: int = 0
     p2p_time_s: float = 0.0
     timing_calls: int = 0
+    timing_fallbacks: int = 0
     timing_time_s: float = 0.0
     cache_hits: int = 0
     keyframe_checks: int = 0
@@ -185,7 +193,13 @@ class WindowPlanner:
                     return self._fail(segments, state, node.task, seg)
                 segments.append(seg)
             if kf.path is not None:
-                segments.append(self._timed(node, kf.path, carrying, SegmentKind.CARRY, "constrained"))
+                checker = self.checkers.get(
+                    carrying.scene(self.problem, self.robot), carrying.attachments(self.problem)
+                )
+                seg = self._timed(node, kf.path, carrying, SegmentKind.CARRY, "constrained", checker)
+                if isinstance(seg, str):
+                    return self._fail(segments, state, node.task, seg)
+                segments.append(seg)
             else:
                 checker = self.checkers.get(
                     carrying.scene(self.problem, self.robot), carrying.attachments(self.problem)
@@ -265,7 +279,7 @@ class WindowPlanner:
                 self._p2p_cache[key] = result
         if not result.ok:
             return f"{kind.value} of {node.task} with {agents.name}: {result.status.value} {result.message}".strip()
-        return self._timed(node, result.path, state, kind, result.planner, agents)
+        return self._timed(node, result.path, state, kind, result.planner, checker, agents)
 
     def _timed(
         self,
@@ -274,17 +288,31 @@ class WindowPlanner:
         state: WorldState,
         kind: SegmentKind,
         planner: str,
+        checker: CollisionChecker,
         agents: AgentSet | None = None,
-    ) -> Segment:
+    ) -> Segment | str:
+        """The path timed; where the timed spline cuts a corner into a collision,
+        timed stop-and-go along the path itself instead."""
         assert node.task is not None and node.agent_set is not None
-        key = hashlib.sha1(np.ascontiguousarray(path).tobytes()).digest()
+        key = hashlib.sha1(
+            np.ascontiguousarray(path).tobytes() + self.checkers.key(checker).encode()
+        ).digest()
         traj = self._timing_cache.get(key) if self.settings.cache else None
         if traj is None:
             t0 = time.perf_counter()
             traj = time_parameterize(self.robot, path, self.settings.timing).trajectory
+            if first_invalid_step(checker, traj.positions, self.settings.verify_resolution) is not None:
+                exact = dataclasses.replace(self.settings.timing, spline=False)
+                traj = time_parameterize(self.robot, path, exact).trajectory
+                self.stats.timing_fallbacks += 1
             self.stats.timing_time_s += time.perf_counter() - t0
             self.stats.timing_calls += 1
-            self._timing_cache[key] = traj
+            hit = first_invalid_step(checker, traj.positions, self.settings.verify_resolution)
+            if hit is not None:
+                pairs = ", ".join(f"{a}-{b}" for a, b in checker.colliding_pairs(hit[1]))
+                return f"{kind.value} of {node.task}: the timed path collides ({pairs})"
+            if self.settings.cache:
+                self._timing_cache[key] = traj
         return Segment(node.task, kind, (agents or node.agent_set).name, planner, traj, state)
 
 

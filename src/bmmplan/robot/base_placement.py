@@ -246,3 +246,34 @@ class MapSeeds:
                             out[k], arm, sols[int(np.argmin(np.linalg.norm(sols - here, axis=1)))]
                         )
         return out
+
+
+class MixedSeeds:
+    """Seeds taken in turn from several sources (e.g. map-based and random).
+
+    The inverse maps know reach but not the base's footprint: near furniture
+    their base poses can all collide, where random ones still find room.
+    """
+
+    def __init__(self, *sources: SeedSource) -> None:
+        """Draw from ``sources`` in turn, the first one first."""
+        self.sources = sources
+
+    def seeds(
+        self,
+        q_start: FloatArray,
+        agents: AgentSet,
+        targets: Mapping[Agent, pin.SE3],
+        rng: np.random.Generator,
+        n: int,
+    ) -> FloatArray:
+        """See :class:`SeedSource`: source k gives seeds k, k + m, k + 2m, ... of the ``n``."""
+        m = len(self.sources)
+        parts = [
+            src.seeds(q_start, agents, targets, rng, len(range(k, n, m)))
+            for k, src in enumerate(self.sources)
+        ]
+        out = np.empty((n, np.asarray(q_start).shape[0]))
+        for k, part in enumerate(parts):
+            out[k::m] = part
+        return out

@@ -41,27 +41,28 @@ objects:
       # from above, fingers across the rod: near its near end (right arm only) ...
       - {name: near_end, pose: [0.0, 0.0, -0.4, 0, 1.5707963, 0], arm: right}
       - {name: near_end_flipped, pose: [0.0, 0.0, -0.4, 0, 1.5707963, 3.1415927], arm: right}
-      # ... and 0.3 m further along (left arm only)
-      - {name: middle, pose: [0.0, 0.0, -0.1, 0, 1.5707963, 0], arm: left}
-      - {name: middle_flipped, pose: [0.0, 0.0, -0.1, 0, 1.5707963, 3.1415927], arm: left}
+      # ... and 0.15 m further along (left arm only)
+      - {name: middle, pose: [0.0, 0.0, -0.25, 0, 1.5707963, 0], arm: left}
+      - {name: middle_flipped, pose: [0.0, 0.0, -0.25, 0, 1.5707963, 3.1415927], arm: left}
 tasks:
   - name: pull_partway
     object: rod
+    # 0.25 m out: 0.4 m stays in the box
     motion: linear
     post:
-      - [1.9, 0.0, 0.786, 0, 1.5707963, 0]
+      - [2.0, 0.0, 0.786, 0, 1.5707963, 0]
   - name: pull_out
     object: rod
     agents: {count: 2}
     motion: linear
     post:
-      - [1.35, 0.0, 0.786, 0, 1.5707963, 0]
+      - [1.3, 0.0, 0.786, 0, 1.5707963, 0]
   - name: lift
     object: rod
     agents: {count: 2}
     motion: linear
     post:
-      - [1.35, 0.0, 0.936, 0, 1.5707963, 0]
+      - [1.3, 0.0, 0.936, 0, 1.5707963, 0]
   - name: carry
     object: rod
     agents: {count: 2}

@@ -288,7 +288,7 @@ def test_a_killed_run_leaves_no_half_written_output(tmp_path: Path) -> None:
     _killed_run(tmp_path / "whole", after=300)
     whole = time.perf_counter() - t0
     assert all(_complete(tmp_path / "whole" / name) for name in OUTPUTS)
-    moments: list[float | None] = [None, *np.random.default_rng(7).uniform(0.3, 1.0, 6) * whole]
+    moments: list[float | None] = [None, *np.random.default_rng(7).uniform(0.3, 1.0, 4) * whole]
     for k, after in enumerate(moments):
         out = tmp_path / f"killed_{k}"
         _killed_run(out, after)

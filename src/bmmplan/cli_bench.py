@@ -149,13 +149,43 @@ def _print_size(point: ScalingPoint) -> None:
 
 
 def _summary(data: dict[str, Any], out: Path) -> None:
-    from rich.markdown import Markdown
+    from rich.table import Table
 
-    from bmmplan.bench.report import scaling_table, table_ii
+    from bmmplan.bench.report import MODE_ORDER
     from bmmplan.cli import console
 
     if data["scenarios"]:
-        console.print(Markdown(table_ii(data)))
+        table = Table(title="time to the first valid plan: median (min-max) over seeds")
+        for col in ("scenario", "mode", "time [s]", "solved", "planner calls", "IK calls", "vs full"):
+            table.add_column(col, justify="left" if col in ("scenario", "mode") else "right")
+        for name, modes in data["scenarios"].items():
+            for m in (x for x in MODE_ORDER if x in modes):
+                s = modes[m]
+                r = data["ratios"][name].get(f"full/{m}", {}).get("time", {})
+                ratio = (
+                    ""
+                    if r.get("value") is None
+                    else ("<= " if r["bound"] == "upper" else "") + f"{r['value']:.3f}"
+                )
+                table.add_row(
+                    name,
+                    m,
+                    f"{s['time_s_median']:.2f} ({s['time_s_min']:.2f}-{s['time_s_max']:.2f})",
+                    f"{s['solved']:.0%}",
+                    f"{s['planner_calls_median']:.0f}",
+                    f"{s['ik_calls_median']:.0f}",
+                    ratio,
+                )
+        console.print(table)
     if "scaling" in data:
-        console.print(Markdown(scaling_table(data["scaling"])))
+        sc = data["scaling"]
+        console.print(
+            f"scaling: time exponent {_fmt(sc['exponents']['time_s'])}, planner-call exponent "
+            f"{_fmt(sc['exponents']['planner_calls'])} ({sc['verdict']})",
+            highlight=False,
+        )
     console.print(f"report: {out / 'bench.json'}, {out / 'bench.md'}, {out / 'bench.png'}", highlight=False)
+
+
+def _fmt(value: float | None) -> str:
+    return "n/a" if value is None else f"{value:.2f}"

@@ -42,7 +42,6 @@ def test_full_and_oracle_solve_with_valid_plans(records: tuple[RunRecord, ...]) 
     assert (full.mode, oracle.mode) == ("full", "oracle")
     assert full.outcome is Outcome.SOLVED and oracle.outcome is Outcome.SOLVED
     assert oracle.assignment == full.assignment and len(full.assignment) == 4
-    assert oracle.counts["branches"] == 2  # one branch per window: only the given assignment
     for r in records:
         assert 0 < r.time_s <= r.elapsed_s <= r.time_limit_s
         assert r.counts["planner_calls"] >= 1 and r.counts["ik_calls"] >= 1

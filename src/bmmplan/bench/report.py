@@ -110,6 +110,7 @@ def markdown(data: dict[str, Any]) -> str:
         "",
         f"Machine: {m['cpu']}, {m['cores']} cores, GPU: {m['gpu']}, Python {m['python']}, {m['system']}; "
         f"load average (1, 5, 15 min) at the start {load}, at the end {end}.",
+        f"Code: {_code(m.get('code', {}))}.",
     ]
     if data["scenarios"]:
         parts += ["", *_table_ii_section(data)]
@@ -118,10 +119,23 @@ def markdown(data: dict[str, Any]) -> str:
     return "\n".join(parts) + "\n"
 
 
+def _seeds(n: int) -> str:
+    return "0" if n == 1 else f"0..{n - 1}"
+
+
+def _code(code: dict[str, Any]) -> str:
+    text = f"bmmplan {code.get('version', '?')}"
+    if "commit" in code:
+        text += f", commit {code['commit'][:10]}"
+        changed = code.get("modified_files", [])
+        text += f" with {len(changed)} uncommitted file(s)" if changed else " (clean)"
+    return text
+
+
 def _table_ii_section(data: dict[str, Any]) -> list[str]:
     s, o = data["settings"], data["overall"]
     return [
-        f"Seeds 0..{s['seeds'] - 1}; t_max {s['time_limit']:g} s (full, oracle), "
+        f"Seeds {_seeds(s['seeds'])}; t_max {s['time_limit']:g} s (full, oracle), "
         f"{s['baseline_time_limit']:g} s (baseline); capability map {'on' if s['use_capability_map'] else 'off'}; "
         f"Table II part {data['wall_s']:.0f} s in all.",
         "",
@@ -168,7 +182,7 @@ def _bars(ax: Any, data: dict[str, Any]) -> None:
     width = 0.18
     for k, m in enumerate(MODE_ORDER):
         xs, med, lo, hi = _series(data, names, m)
-        offset = (k - 1.5) * width
+        offset = (k - 1) * width
         ax.bar([x + offset for x in xs], med, width, color=COLOURS[m], label=f"{m} (ours)")
         ax.errorbar([x + offset for x in xs], med, yerr=[lo, hi], fmt="none", ecolor="black", capsize=2)
     paper = data.get("paper", {})
@@ -176,7 +190,7 @@ def _bars(ax: Any, data: dict[str, Any]) -> None:
         pts = [(i, paper[n][key]) for i, n in enumerate(names) if paper.get(n, {}).get(key)]
         if pts:
             ax.scatter(
-                [i + 1.5 * width for i, _ in pts],
+                [i + 2 * width for i, _ in pts],
                 [v for _, v in pts],
                 marker=marker,
                 facecolors="none",

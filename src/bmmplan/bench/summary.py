@@ -124,8 +124,34 @@ def bench_summary(result: BenchResult, machine: dict[str, Any] | None = None) ->
     }
 
 
+def code_version() -> dict[str, Any]:
+    """The package version and, in a git checkout, its commit and whether the tree had changes."""
+    import subprocess
+
+    from bmmplan import __version__
+
+    out: dict[str, Any] = {"version": __version__}
+    here = str(Path(__file__).resolve().parent)
+    try:
+        commit = subprocess.run(
+            ["git", "-C", here, "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10
+        )
+        dirty = subprocess.run(
+            ["git", "-C", here, "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return out
+    if commit.returncode == 0:
+        out["commit"] = commit.stdout.strip()
+        out["modified_files"] = [line[3:] for line in dirty.stdout.splitlines()]
+    return out
+
+
 def machine_facts() -> dict[str, Any]:
-    """What the numbers were measured on: CPU, cores, load, Python, GPU."""
+    """What the numbers were measured on: CPU, cores, load, Python, GPU, code version."""
     cpu = platform.processor() or platform.machine()
     info = Path("/proc/cpuinfo")
     if info.exists():
@@ -140,4 +166,5 @@ def machine_facts() -> dict[str, Any]:
         "python": platform.python_version(),
         "system": f"{platform.system()} {platform.release()}",
         "gpu": "NVIDIA (nvidia-smi found)" if shutil.which("nvidia-smi") else "none found",
+        "code": code_version(),
     }

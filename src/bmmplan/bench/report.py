@@ -182,6 +182,8 @@ def _bars(ax: Any, data: dict[str, Any]) -> None:
     width = 0.18
     for k, m in enumerate(MODE_ORDER):
         xs, med, lo, hi = _series(data, names, m)
+        if not xs:
+            continue
         offset = (k - 1) * width
         ax.bar([x + offset for x in xs], med, width, color=COLOURS[m], label=f"{m} (ours)")
         ax.errorbar([x + offset for x in xs], med, yerr=[lo, hi], fmt="none", ecolor="black", capsize=2)
@@ -200,6 +202,8 @@ def _bars(ax: Any, data: dict[str, Any]) -> None:
             )
     ax.set_xticks(range(len(names)), names, rotation=15)
     ax.set_yscale("log")
+    low, high = ax.get_ylim()
+    ax.set_ylim(min(low, high / 100), high * 1.5)
     ax.set_ylabel("time to first valid plan [s]")
     ax.set_title("Table II: with vs without spatial checks and caching")
     ax.legend(fontsize=8)
@@ -229,7 +233,10 @@ def _scaling(ax: Any, data: dict[str, Any]) -> None:
     if ns:
         ref = [pts[0]["time_s"] * n / ns[0] for n in ns]
         ax.loglog(ns, ref, ":", color="grey", label="linear reference")
+    ax.set_xticks(ns, [str(n) for n in ns])
+    ax.minorticks_off()
     ax.set_xlabel("tasks")
+    ax.grid(True, which="major", alpha=0.3)
     ax.set_title(f"Scaling (time exponent {_num(scaling['exponents']['time_s'])})")
     ax.legend(fontsize=8)
 

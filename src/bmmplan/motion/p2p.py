@@ -56,6 +56,9 @@ class P2PSettings:
         planner: an OMPL geometric planner's class name (see :func:`planner_names`).
         time_per_agent: time limit per moving agent [s]; a call moving k agents
             gets ``k * time_per_agent`` (1 : 2 : 3 for 1, 2, 3 agents).
+        checks_per_agent: collision checks per moving agent the search may spend
+            (0: no such budget). The planner stops at whichever limit comes first;
+            a budget in checks gives the same answer however busy the machine is.
         simplify: shortcut the path found (a shortcut path that came out longer
             would be dropped for the raw one).
         smooth_steps: passes of OMPL's collision-checked B-spline corner rounding
@@ -72,6 +75,7 @@ class P2PSettings:
 
     planner: str = "RRTConnect"
     time_per_agent: float = 1.0
+    checks_per_agent: int = 0
     simplify: bool = True
     smooth_steps: int = 4
     resolution: float = 0.02
@@ -270,7 +274,7 @@ def _solve(
         si.setStateValidityCheckingResolution(min(1.0, cfg.resolution / space.getMaximumExtent()))
         setup.setStartAndGoalStates(_state(space, start[idx]), _state(space, goal[idx]))
         setup.setPlanner(_make_planner(cfg.planner, si))
-        outcome = setup.solve(limit)
+        outcome = setup.solve(_termination(checker, limit, cfg.checks_per_agent * len(agents.agents)))
         kind = outcome.getStatus()
         if kind != ob.PlannerStatus.EXACT_SOLUTION:
             status, message = _failure(kind, outcome.asString(), limit)
@@ -301,13 +305,30 @@ def _extract(path: og.PathGeometric, start: FloatArray, idx: list[int]) -> Float
     return out
 
 
+def _termination(checker: CollisionChecker, limit: float, budget: int) -> ob.PlannerTerminationCondition:
+    """Stop after ``limit`` seconds or ``budget`` collision checks (0: no budget)."""
+    t_end = time.perf_counter() + limit
+    checks0 = checker.checks
+
+    def done() -> bool:
+        return time.perf_counter() > t_end or (budget > 0 and checker.checks - checks0 > budget)
+
+    return ob.PlannerTerminationCondition(done)
+
+
 def _failure(kind: object, text: str, limit: float) -> tuple[MotionStatus, str]:
     """Our status for an OMPL planner status other than an exact solution."""
     status = ob.PlannerStatus
     if kind == status.TIMEOUT:
-        return MotionStatus.TIMEOUT, f"no path within the time limit of {limit:.3g} s"
+        return (
+            MotionStatus.TIMEOUT,
+            f"no path within the limit of {limit:.3g} s or its collision-check budget",
+        )
     if kind == status.APPROXIMATE_SOLUTION:
-        return MotionStatus.TIMEOUT, f"only an approximate path within the time limit of {limit:.3g} s"
+        return (
+            MotionStatus.TIMEOUT,
+            f"only an approximate path within the limit of {limit:.3g} s or its check budget",
+        )
     if kind == status.INVALID_START:
         return MotionStatus.INVALID_START, "OMPL rejected the start state"
     if kind == status.INVALID_GOAL:

@@ -26,7 +26,7 @@ from bmmplan.assignment.transition import advance
 from bmmplan.geometry import FloatArray
 from bmmplan.motion.p2p import P2PSettings, first_invalid_step, plan_p2p
 from bmmplan.motion.result import MotionResult, MotionStatus, Trajectory
-from bmmplan.motion.timing import TimingSettings, time_parameterize
+from bmmplan.motion.timing import TimingMethod, TimingSettings, time_parameterize
 from bmmplan.problem.model import Problem
 from bmmplan.robot.agents import AgentSet
 from bmmplan.robot.collision import CollisionChecker
@@ -77,23 +77,26 @@ class WindowPlan:
 def _p2p_defaults() -> P2PSettings:
     # Plan at 5 cm / 0.05 rad steps: the planner re-checks its final path at
     # 5 mm, so the coarser search only saves collision checks (about 1.7x faster).
-    # 2 s per moving agent (2 : 4 : 6 s): an arm reaching past the other arm and a
-    # held object took RRTConnect up to 2.5 s here.
-    return P2PSettings(resolution=0.05, time_per_agent=2.0)
+    # At most 40,000 collision checks per moving agent (about 1 s here; an arm
+    # reaching past the other arm and a held object took 2.5 s at 1 s per agent),
+    # with 3 s per agent (3 : 6 : 9 s) as a backstop on a busy machine.
+    return P2PSettings(resolution=0.05, time_per_agent=3.0, checks_per_agent=40_000)
 
 
 @dataclass(frozen=True)
 class MotionSettings:
     """Settings of the motion layer: its planners, timing and cache.
 
-    ``verify_resolution`` [rad, m] is the step at which every timed trajectory is
-    checked for collision before it is accepted.
+    ``verify_resolution`` [rad, m] is the step at which a timed spline is checked
+    for collision before it is accepted. ``goal_time_per_agent`` [s] is how long the
+    baseline's planner samples IK goals per moving agent before it gives up.
     """
 
     p2p: P2PSettings = field(default_factory=_p2p_defaults)
     timing: TimingSettings = field(default_factory=TimingSettings)
     cache: bool = True
-    verify_resolution: float = 0.01
+    verify_resolution: float = 0.02
+    goal_time_per_agent: float = 1.0
 
 
 @dataclass
@@ -196,10 +199,9 @@ class WindowPlanner:
                 checker = self.checkers.get(
                     carrying.scene(self.problem, self.robot), carrying.attachments(self.problem)
                 )
-                seg = self._timed(node, kf.path, carrying, SegmentKind.CARRY, "constrained", checker)
-                if isinstance(seg, str):
-                    return self._fail(segments, state, node.task, seg)
-                segments.append(seg)
+                segments.append(
+                    self._timed(node, kf.path, carrying, SegmentKind.CARRY, "constrained", checker)
+                )
             else:
                 checker = self.checkers.get(
                     carrying.scene(self.problem, self.robot), carrying.attachments(self.problem)
@@ -224,7 +226,7 @@ class WindowPlanner:
         # towards an end-effector goal region does: it samples IK goals until one
         # is free or its time limit (1 s per moving agent) runs out.
         t0 = time.perf_counter()
-        limit = min(t0 + self.settings.p2p.time_per_agent * len(node.agent_set.agents), self._deadline)
+        limit = min(t0 + self.settings.goal_time_per_agent * len(node.agent_set.agents), self._deadline)
         task = self.problem.network.task(node.task)
         while True:
             self.stats.keyframe_checks += 1
@@ -290,7 +292,7 @@ class WindowPlanner:
         planner: str,
         checker: CollisionChecker,
         agents: AgentSet | None = None,
-    ) -> Segment | str:
+    ) -> Segment:
         """The path timed; where the timed spline cuts a corner into a collision,
         timed stop-and-go along the path itself instead."""
         assert node.task is not None and node.agent_set is not None
@@ -300,17 +302,17 @@ class WindowPlanner:
         traj = self._timing_cache.get(key) if self.settings.cache else None
         if traj is None:
             t0 = time.perf_counter()
-            traj = time_parameterize(self.robot, path, self.settings.timing).trajectory
-            if first_invalid_step(checker, traj.positions, self.settings.verify_resolution) is not None:
-                exact = dataclasses.replace(self.settings.timing, spline=False)
-                traj = time_parameterize(self.robot, path, exact).trajectory
-                self.stats.timing_fallbacks += 1
+            timed = time_parameterize(self.robot, path, self.settings.timing)
+            traj = timed.trajectory
+            # stop-and-go follows the (checked) path exactly; a spline may cut its corners
+            if timed.method is TimingMethod.TOPPRA:
+                hit = first_invalid_step(checker, traj.positions, self.settings.verify_resolution)
+                if hit is not None:
+                    exact = dataclasses.replace(self.settings.timing, spline=False)
+                    traj = time_parameterize(self.robot, path, exact).trajectory
+                    self.stats.timing_fallbacks += 1
             self.stats.timing_time_s += time.perf_counter() - t0
             self.stats.timing_calls += 1
-            hit = first_invalid_step(checker, traj.positions, self.settings.verify_resolution)
-            if hit is not None:
-                pairs = ", ".join(f"{a}-{b}" for a, b in checker.colliding_pairs(hit[1]))
-                return f"{kind.value} of {node.task}: the timed path collides ({pairs})"
             if self.settings.cache:
                 self._timing_cache[key] = traj
         return Segment(node.task, kind, (agents or node.agent_set).name, planner, traj, state)

@@ -173,6 +173,8 @@ COUNT_KEYS = (
     "nodes_generated",
     "branches",
     "cache_hits",
+    "windows_planned",
+    "windows_failed",
 )
 
 

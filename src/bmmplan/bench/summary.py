@@ -63,6 +63,9 @@ def mode_summary(runs: Sequence[RunRecord]) -> dict[str, Any]:
         "planner_calls_max": max((r.counts.get("planner_calls", 0) for r in runs), default=None),
         "p2p_failed_median": _median([r.counts.get("p2p_failed", 0) for r in runs]),
         "ik_calls_median": _median([r.counts.get("ik_calls", 0) for r in runs]),
+        "windows_planned_median": _median([r.counts.get("windows_planned", 0) for r in runs]),
+        "windows_failed_median": _median([r.counts.get("windows_failed", 0) for r in runs]),
+        "branches_median": _median([r.counts.get("branches", 0) for r in runs]),
         "cost_s_median": _median([r.cost_s for r in solved if r.cost_s is not None]),
         "validation_s_median": _median([r.validation_s for r in solved]),
     }

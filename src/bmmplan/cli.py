@@ -28,8 +28,8 @@ err_console = Console(stderr=True)
 
 
 def fail(message: str, code: int = 2) -> typer.Exit:
-    """Print one clear error line and return the exit to raise."""
-    err_console.print(f"[bold red]error:[/] {message}", highlight=False)
+    """Print one unwrapped error line (file and field paths stay on it) and return the exit to raise."""
+    err_console.print(f"[bold red]error:[/] {escape(message)}", highlight=False, soft_wrap=True)
     return typer.Exit(code)
 
 
@@ -88,9 +88,8 @@ def robot(
 
 
 def _error_line(message: str) -> typer.Exit:
-    """Print one unwrapped error line (file and field paths stay on it) and return the exit to raise."""
-    err_console.print(f"[bold red]error:[/] {escape(message)}", highlight=False, soft_wrap=True)
-    return typer.Exit(2)
+    """The exit-2 error line (kept for the commands that call it by this name)."""
+    return fail(message)
 
 
 @app.command()

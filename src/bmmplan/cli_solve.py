@@ -13,11 +13,11 @@ from rich.live import Live
 from rich.table import Table
 from rich.text import Text
 
+from bmmplan.api import resolve_problem, robot_for
 from bmmplan.errors import BmmplanError
-from bmmplan.problem.loading import load_problem
 from bmmplan.problem.model import Problem
 from bmmplan.robot.robot import Robot
-from bmmplan.scenarios import scenario_description, scenario_names, scenario_path
+from bmmplan.scenarios import scenario_description, scenario_names
 from bmmplan.search_result import ProgressEvent, SearchResult
 
 if TYPE_CHECKING:
@@ -31,25 +31,6 @@ class ModeChoice(enum.StrEnum):
 
     full = "full"
     baseline = "baseline"
-
-
-def resolve_problem(spec: str) -> Problem:
-    """A problem from a file path, or from a built-in scenario's name.
-
-    Raises:
-        BmmplanError: a bad file, or neither a file nor a scenario name.
-    """
-    path = Path(spec)
-    if path.exists() or path.suffix in (".yaml", ".yml", ".json"):
-        return load_problem(path)
-    return load_problem(scenario_path(spec))
-
-
-def robot_for(problem: Problem) -> Robot:
-    """The problem's robot: a built-in name or an agents file."""
-    if Path(problem.robot).suffix in (".yaml", ".yml"):
-        return Robot.load(problem.robot)
-    return Robot.builtin(problem.robot)
 
 
 def scenarios() -> None:

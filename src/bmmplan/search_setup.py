@@ -14,8 +14,9 @@ from bmmplan.assignment.spatial import CheckerCache, SpatialChecker, SpatialSett
 from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.tree import AssignmentTree
 from bmmplan.motion.window import MotionSettings, WindowPlanner
+from bmmplan.problem.build import start_configuration
 from bmmplan.problem.model import Problem
-from bmmplan.robot.agents import ARMS, Agent
+from bmmplan.robot.agents import ARMS
 from bmmplan.robot.ik import ArmIK, IKSettings, NumericalIK
 from bmmplan.robot.robot import Robot
 
@@ -79,15 +80,6 @@ class Components:
         return sum(t.stats.branches for t in self.trees_built)
 
 
-def start_configuration(problem: Problem, robot: Robot) -> np.ndarray:
-    """The robot's start: home, with the problem's base pose and arm joints."""
-    q = robot.put(robot.home, Agent.BASE, np.array(problem.start.base, dtype=float))
-    for arm, values in ((Agent.LEFT, problem.start.left), (Agent.RIGHT, problem.start.right)):
-        if values is not None:
-            q = robot.put(q, arm, np.array(values, dtype=float))
-    return q
-
-
 def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -> Components:
     """Assemble the spatial check, the motion layer and the start state for a search."""
     rng = np.random.default_rng(settings.seed)
@@ -114,7 +106,7 @@ def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -
     motion = WindowPlanner(
         robot, problem, spatial, checkers, motion_settings, rng, keyframes_while_planning=baseline
     )
-    q0 = start_configuration(problem, robot)
+    q0 = start_configuration(problem, robot)  # checks the start against the robot
     return Components(
         start=WorldState.initial(problem, None if baseline else q0),
         motion_start=WorldState.initial(problem, q0),

@@ -71,7 +71,8 @@ class SpatialSettings:
     padding: float = 0.0
     carry_lift: float = 0.1
     lookahead_seeds: int = 12
-    constrained: ConstrainedSettings = field(default_factory=ConstrainedSettings)
+    # check each followed step as finely as the p2p planner's final check (5 mm)
+    constrained: ConstrainedSettings = field(default_factory=lambda: ConstrainedSettings(resolution=0.005))
 
 
 @dataclass(frozen=True)

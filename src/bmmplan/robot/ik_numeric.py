@@ -98,6 +98,9 @@ class IKSettings:
         collision_weight: weight of the collision residual against the pose residual.
         collision_activation: pairs closer than the checker's padding plus this [m] enter the cost.
         collision_iterations: iterations of the collision-aware solve.
+        refine_base_weight: in :meth:`NumericalIK.refine` (following a path), a base
+            step costs this much more than an arm step, so the arms absorb small
+            motions and the base moves when they must.
         base_radius: random base seeds fall within this distance of the target [m].
         seed: seed of the solver's random generator.
     """
@@ -112,6 +115,7 @@ class IKSettings:
     collision_weight: float = 2.0
     collision_activation: float = 0.03
     collision_iterations: int = 120
+    refine_base_weight: float = 1.0
     base_radius: float = 1.0
     seed: int = 0
 
@@ -149,6 +153,7 @@ class LocalSolver:
         targets: Mapping[Agent, pin.SE3],
         extra: ExtraResidual | None = None,
         max_iterations: int | None = None,
+        base_weight: float = 1.0,
     ) -> LocalSolve:
         """Levenberg-Marquardt from ``q_seed`` over the agent set's joints.
 
@@ -158,6 +163,8 @@ class LocalSolver:
             targets: world pose per end effector.
             extra: optional additional residual (the collision cost), evaluated at each iterate.
             max_iterations: overrides the settings.
+            base_weight: how much dearer a base step is than an arm step (> 1: the
+                arms take up the motion first; redundancy resolved in that metric).
 
         Returns:
             The end point; ``converged`` means every target is within tolerance and,
@@ -170,14 +177,19 @@ class LocalSolver:
         cost = float(r @ r)
         lam = s.damping
         limit = s.max_iterations if max_iterations is None else max_iterations
+        scale = np.ones(len(idx))
+        if base_weight != 1.0:
+            base = set(self.robot.indices(Agent.BASE))
+            scale[[k for k, j in enumerate(idx) if int(j) in base]] = 1.0 / math.sqrt(base_weight)
         it = 0
         while it < limit:
             if ok and pos <= s.position_tolerance and rot <= s.rotation_tolerance:
                 return LocalSolve(q, True, pos, rot, it)
             it += 1
-            hessian = jac.T @ jac
+            scaled = jac * scale
+            hessian = scaled.T @ scaled
             hessian[np.diag_indices_from(hessian)] += lam + s.error_damping * cost
-            step = -np.linalg.solve(hessian, jac.T @ r)
+            step = -scale * np.linalg.solve(hessian, scaled.T @ r)
             norm = float(np.linalg.norm(step))
             if norm > s.max_step:
                 step *= s.max_step / norm

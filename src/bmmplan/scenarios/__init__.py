@@ -25,7 +25,7 @@ def scenario_path(name: str) -> Path:
     """
     if name not in scenario_names():
         raise ProblemError(
-            f"no built-in scenario {name!r} and no such file; built-in scenarios: {', '.join(scenario_names())}",
+            f"neither a problem file nor a built-in scenario; built-in scenarios: {', '.join(scenario_names())}",
             source=name,
         )
     return Path(str(resources.files("bmmplan.scenarios") / f"{name}.yaml"))

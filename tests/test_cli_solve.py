@@ -1,0 +1,69 @@
+"""`bmmplan solve` and `bmmplan scenarios`: outputs, exit codes 0 / 1 / 2, no tracebacks."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import yaml
+from typer.testing import CliRunner
+
+from bmmplan.cli import app
+from bmmplan.scenarios import scenario_names, scenario_path
+
+runner = CliRunner()
+
+
+def test_scenarios_lists_names_first() -> None:
+    """One name per line first, then a description of each."""
+    out = runner.invoke(app, ["scenarios"])
+    assert out.exit_code == 0
+    lines = out.output.splitlines()
+    names = scenario_names()
+    assert lines[: len(names)] == list(names)
+    assert all(any(line.startswith(f"{n}:") for line in lines) for n in names)
+
+
+def test_solve_writes_every_output(tmp_path: Path) -> None:
+    """The default scenario solves: exit 0, a summary table, and all five files."""
+    out = runner.invoke(app, ["solve", "--out", str(tmp_path), "--seed", "0"])
+    assert out.exit_code == 0, out.output
+    assert "pick_part" in out.output and "execution time" in out.output
+    for name in ("solution.json", "trajectory.csv", "schedule.png", "replay.html", "tree.html"):
+        assert (tmp_path / name).is_file(), name
+    data = json.loads((tmp_path / "solution.json").read_text())
+    assert data["status"] == "solved" and len(data["assignments"]) == 4
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
+
+
+def test_infeasible_problem_exits_1_with_reasons(tmp_path: Path) -> None:
+    """A drill out of every reach ends with exit 1 and says which tasks and agent sets failed why."""
+    raw = yaml.safe_load(scenario_path("attach_board").read_text())
+    raw["objects"][1]["pose"][2] = 2.6  # the drill floats out of reach
+    raw["tasks"][1]["post"][0][2] = 2.75
+    path = tmp_path / "far.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    out = runner.invoke(
+        app, ["solve", str(path), "--out", str(tmp_path / "out"), "--no-viz", "--time-limit", "30"]
+    )
+    assert out.exit_code == 1, out.output
+    assert "no plan" in out.output and "pick_tool" in out.output
+    assert "Traceback" not in out.output
+    assert json.loads((tmp_path / "out" / "solution.json").read_text())["status"] in ("infeasible", "timeout")
+
+
+def test_bad_input_exits_2_with_one_message(tmp_path: Path) -> None:
+    """A missing file, an unknown scenario, a bad file or a bad option: exit 2, one message, no traceback."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("tasks: [{name: t, object: nothing, post: [[0, 0, 0, 0, 0, 0]]}]\n")
+    cases = [
+        (["solve", str(tmp_path / "missing.yaml")], "missing.yaml"),
+        (["solve", "no_such_scenario"], "built-in scenarios"),
+        (["solve", str(bad)], "tasks[0].object"),
+        (["solve", "--time-limit", "-1"], "--time-limit"),
+    ]
+    for args, needle in cases:
+        out = runner.invoke(app, args)
+        assert out.exit_code == 2, (args, out.output)
+        assert needle in out.output.replace("\n", ""), (args, out.output)
+        assert "Traceback" not in out.output

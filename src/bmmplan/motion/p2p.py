@@ -59,6 +59,8 @@ class P2PSettings:
         checks_per_agent: collision checks per moving agent the search may spend
             (0: no such budget). The planner stops at whichever limit comes first;
             a budget in checks gives the same answer however busy the machine is.
+            Roadmap planners that run threads of their own (PRM and kin) get the
+            time limit only.
         simplify: shortcut the path found (a shortcut path that came out longer
             would be dropped for the raw one).
         smooth_steps: passes of OMPL's collision-checked B-spline corner rounding
@@ -274,7 +276,8 @@ def _solve(
         si.setStateValidityCheckingResolution(min(1.0, cfg.resolution / space.getMaximumExtent()))
         setup.setStartAndGoalStates(_state(space, start[idx]), _state(space, goal[idx]))
         setup.setPlanner(_make_planner(cfg.planner, si))
-        outcome = setup.solve(_termination(checker, limit, cfg.checks_per_agent * len(agents.agents)))
+        budget = 0 if cfg.planner in _THREADED else cfg.checks_per_agent * len(agents.agents)
+        outcome = setup.solve(_termination(checker, limit, budget))
         kind = outcome.getStatus()
         if kind != ob.PlannerStatus.EXACT_SOLUTION:
             status, message = _failure(kind, outcome.asString(), limit)
@@ -305,8 +308,15 @@ def _extract(path: og.PathGeometric, start: FloatArray, idx: list[int]) -> Float
     return out
 
 
+# Planners that grow their roadmap in a thread of their own: a Python termination
+# condition called from that thread would wait on the interpreter's lock forever.
+_THREADED = frozenset({"PRM", "PRMstar", "LazyPRM", "LazyPRMstar", "SPARS", "SPARStwo"})
+
+
 def _termination(checker: CollisionChecker, limit: float, budget: int) -> ob.PlannerTerminationCondition:
-    """Stop after ``limit`` seconds or ``budget`` collision checks (0: no budget)."""
+    """Stop after ``limit`` seconds or ``budget`` collision checks (0: time only)."""
+    if budget <= 0:
+        return ob.timedPlannerTerminationCondition(limit)
     t_end = time.perf_counter() + limit
     checks0 = checker.checks
 

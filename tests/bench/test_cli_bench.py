@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from bmmplan.bench.scaling_run import ScalingSettings, run_scaling
+from bmmplan.bench.scaling_run import ScalingPoint, ScalingSettings, run_scaling
+from bmmplan.bench.suite import run_suite
 from bmmplan.cli import app
 
 
@@ -56,3 +57,19 @@ def test_scaling_size_runs_in_its_own_process() -> None:
     assert point["solved"] and point["windows"] == 2 and point["planner_calls"] >= 1
     assert point["rss_peak_mb"] >= point["rss_before_mb"] > 50
     assert data["exponents"]["time_s"] is None and data["verdict"] == "not measured"
+
+
+def test_report_is_saved_after_every_run(tmp_path: Path) -> None:
+    """bench.json is rewritten (partial) after each measured size, and marked complete at the end."""
+    seen: list[dict[str, object]] = []
+
+    def on_size(point: ScalingPoint) -> None:
+        seen.append(json.loads((tmp_path / "bench.json").read_text()))
+
+    data = run_suite(
+        None, ScalingSettings(sizes=(4,), time_limit=60, isolate=False), tmp_path, on_size=on_size
+    )
+    (partial,) = seen
+    assert partial["partial"] is True and len(partial["scaling"]["points"]) == 1  # type: ignore[index]
+    assert data["partial"] is False and json.loads((tmp_path / "bench.json").read_text()) == data
+    assert (tmp_path / "bench.png").exists()

@@ -108,7 +108,7 @@ def markdown(data: dict[str, Any]) -> str:
     load = ", ".join(f"{v:.2f}" for v in m.get("load_average") or [])
     end = ", ".join(f"{v:.2f}" for v in m.get("load_average_end") or [])
     parts = [
-        "# bmmplan benchmark",
+        "# bmmplan benchmark" + (" (partial: still running, or cut short)" if data.get("partial") else ""),
         "",
         f"Machine: {m['cpu']}, {m['cores']} cores, GPU: {m['gpu']}, Python {m['python']}, {m['system']}; "
         f"load average (1, 5, 15 min) at the start {load}, at the end {end}.",
@@ -243,14 +243,15 @@ def _scaling(ax: Any, data: dict[str, Any]) -> None:
     ax.legend(fontsize=8)
 
 
-def write_report(data: dict[str, Any], out_dir: Path) -> list[Path]:
-    """Write ``bench.json``, ``bench.md`` and ``bench.png`` into ``out_dir``, each atomically."""
+def write_report(data: dict[str, Any], out_dir: Path, plot: bool = True) -> list[Path]:
+    """Write ``bench.json``, ``bench.md`` and (with ``plot``) ``bench.png`` into ``out_dir``, each atomically."""
     import json
 
-    paths = [out_dir / "bench.json", out_dir / "bench.md", out_dir / "bench.png"]
+    paths = [out_dir / "bench.json", out_dir / "bench.md"]
     with atomic_write(paths[0]) as f:
         json.dump(data, f, indent=1)
     with atomic_write(paths[1]) as f:
         f.write(markdown(data))
-    write_plot(data, paths[2])
+    if plot:
+        paths.append(write_plot(data, out_dir / "bench.png"))
     return paths

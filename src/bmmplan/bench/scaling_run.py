@@ -181,6 +181,11 @@ def run_scaling(
         logger.info("scaling %d tasks: solved %s in %.2f s", n, point.solved, point.time_s)
         points.append(point)
         report(point)
+    return scaling_summary(settings, points)
+
+
+def scaling_summary(settings: ScalingSettings, points: Sequence[ScalingPoint]) -> dict[str, Any]:
+    """The points of the sizes measured so far and their growth exponents, as JSON data."""
     solved = [p for p in points if p.solved]
     exponents = {
         key: growth_exponent([p.tasks for p in solved], [float(getattr(p, key)) for p in solved])

@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from bmmplan.bench.scaling import WallSettings, wall_network, wall_problem
-from bmmplan.bench.scaling_run import growth_exponent, verdict
+from bmmplan.bench.scaling_run import growth_exponent, local_exponents, verdict
 from bmmplan.cli import app
 from bmmplan.errors import ProblemError
 from bmmplan.problem import check_against_robot, dump, problem_from_dict, temporal_windows
@@ -79,3 +79,10 @@ def test_growth_exponent_recovers_powers() -> None:
     assert (
         verdict(1.05) == "near-linear" and verdict(1.9) == "super-linear" and verdict(None) == "not measured"
     )
+
+
+def test_uneven_growth_is_called_uneven() -> None:
+    """Local exponents between successive sizes are reported, and a steep step makes the verdict say uneven."""
+    assert local_exponents([4, 8, 16], [1.0, 2.0, 8.0]) == pytest.approx([1.0, 2.0])
+    assert verdict(1.05, [0.5, 0.9]) == "near-linear"
+    assert "uneven" in verdict(1.05, [0.5, 2.9]) and "2.90" in verdict(1.05, [0.5, 2.9])

@@ -97,6 +97,7 @@ def scaling_table(scaling: dict[str, Any]) -> str:
     lines.append(
         "Growth exponents k (value ∝ n^k, least squares over the solved sizes): "
         + ", ".join(f"{key} {_num(v)}" for key, v in ex.items())
+        + f"; between successive sizes, time: {', '.join(f'{k:.2f}' for k in scaling.get('local_time_exponents', []))}"
         + f"; time is **{scaling['verdict']}**."
     )
     return "\n".join(lines)

@@ -8,6 +8,7 @@ The growth exponent is the slope of a least-squares line through
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 import multiprocessing
@@ -155,15 +156,22 @@ def growth_exponent(sizes: Sequence[float], values: Sequence[float]) -> float | 
     return float(np.polyfit(x, y, 1)[0])
 
 
-def verdict(exponent: float | None) -> str:
-    """A plain word for a growth exponent."""
+def local_exponents(sizes: Sequence[float], values: Sequence[float]) -> list[float]:
+    """The exponent between each pair of successive sizes: log(v2 / v1) / log(n2 / n1)."""
+    pairs = [(n, v) for n, v in zip(sizes, values, strict=True) if n > 0 and v > 0]
+    return [
+        math.log(v2 / v1) / math.log(n2 / n1) for (n1, v1), (n2, v2) in itertools.pairwise(pairs) if n2 != n1
+    ]
+
+
+def verdict(exponent: float | None, local: Sequence[float] = ()) -> str:
+    """Plain words for a growth exponent, saying so when successive sizes grow unevenly."""
     if exponent is None or math.isnan(exponent):
         return "not measured"
-    if exponent <= 1.15:
-        return "near-linear"
-    if exponent <= 1.5:
-        return "mildly super-linear"
-    return "super-linear"
+    word = "near-linear" if exponent <= 1.15 else "mildly super-linear" if exponent <= 1.5 else "super-linear"
+    if local and max(local) > 1.5:
+        word += f" by the fit, but uneven: between successive sizes k runs from {min(local):.2f} to {max(local):.2f}"
+    return word
 
 
 def run_scaling(
@@ -194,11 +202,13 @@ def scaling_summary(settings: ScalingSettings, points: Sequence[ScalingPoint]) -
     exponents["rss_growth_mb"] = growth_exponent(
         [p.tasks for p in solved], [p.rss_peak_mb - p.rss_before_mb for p in solved]
     )
+    local = local_exponents([p.tasks for p in solved], [p.time_s for p in solved])
     settings_data = asdict(settings)
     settings_data["sizes"] = list(settings.sizes)
     return {
         "settings": settings_data,
         "points": [asdict(p) for p in points],
         "exponents": exponents,
-        "verdict": verdict(exponents["time_s"]),
+        "local_time_exponents": local,
+        "verdict": verdict(exponents["time_s"], local),
     }

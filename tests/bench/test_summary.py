@@ -82,7 +82,8 @@ def test_unsolved_baseline_makes_the_ratio_an_upper_bound() -> None:
     base = data["scenarios"]["long_part"]["baseline"]
     assert base["solved"] == pytest.approx(2 / 3) and base["time_s_max"] == 300.0
     assert data["ratios"]["long_part"]["full/baseline"]["time"]["bound"] == "upper"
-    assert "≤ 0.067" in markdown(data)
+    assert "≤ 0.067" in markdown(data) and "at least" in markdown(data)
+    assert data["overall"]["mean_saving_bound"] == "lower"
 
 
 def test_report_files_are_written_and_show_the_paper(tmp_path: Path) -> None:

@@ -146,7 +146,8 @@ def _table_ii_section(data: dict[str, Any]) -> list[str]:
         "",
         table_ii(data),
         "",
-        f"Mean saving of full over baseline: {_num(o['mean_saving'], '.1%')} over "
+        f"Mean saving of full over baseline: {'at least ' if o.get('mean_saving_bound') == 'lower' else ''}"
+        f"{_num(o['mean_saving'], '.1%')} over "
         f"{o['scenarios_in_mean']} scenarios (the paper's table: {o['paper_mean_saving_from_table']:.1%}, "
         f"its text: about {o['paper_saving_in_text']:.0%}).",
         "",

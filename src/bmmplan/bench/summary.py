@@ -93,11 +93,13 @@ def scenario_ratios(modes: dict[str, dict[str, Any]]) -> dict[str, Any]:
 
 def overall(ratios: dict[str, Any]) -> dict[str, Any]:
     """The mean saving of full over baseline, like the paper's "about 86%"."""
-    exact = [r["full/baseline"]["time"]["value"] for r in ratios.values() if "full/baseline" in r]
-    known = [v for v in exact if v is not None]
+    times = [r["full/baseline"]["time"] for r in ratios.values() if "full/baseline" in r]
+    known = [t["value"] for t in times if t["value"] is not None]
+    censored = any(t["bound"] == "upper" for t in times if t["value"] is not None)
     paper = [p["with_s"] / p["without_s"] for p in PAPER.values() if p["with_s"] is not None]
     return {
         "mean_saving": 1 - sum(known) / len(known) if known else None,
+        "mean_saving_bound": "lower" if censored else "exact",
         "scenarios_in_mean": len(known),
         "max_full_over_baseline": max(known, default=None),
         "paper_mean_saving_from_table": 1 - sum(paper) / len(paper),

@@ -3,7 +3,9 @@
 Layer 1 is one assignment tree per temporal window; layer 2 plans the motion of
 a complete assignment window by window. ``SelectNextTree`` is the loop in
 :meth:`TwoLayerSearch.run`: a branch found in window i moves on to window i+1;
-an exhausted tree backs up to window i-1 and prunes that window's branch; a
+an exhausted tree backs up to window i-1 and prunes that window's branch (when
+the first window's tree is exhausted and a sampled check pruned something, the
+search restarts from it with fresh samples, see ``SearchSettings.restarts``); a
 motion failure in window i goes back to window i's tree, prunes that branch and
 takes the next, keeping every earlier window's motion (cached) and rebuilding
 only the later windows' trees, whose start has changed. The baseline mode
@@ -69,6 +71,7 @@ class TwoLayerSearch:
         first_time: float | None = None
         plans = 0
         i = 0
+        round_start = 0
         status = SearchStatus.INFEASIBLE
         while True:
             if time.perf_counter() > deadline:
@@ -94,7 +97,11 @@ class TwoLayerSearch:
                 break
             if res.status is BranchStatus.EXHAUSTED:
                 if i == 0:
-                    break
+                    if not self._restart(round_start):
+                        break
+                    round_start = len(parts.trees_built)
+                    trees, leaves = [None] * n, [None] * n
+                    continue
                 trees[i], leaves[i] = None, None
                 i -= 1
                 prev, prev_tree = leaves[i], trees[i]
@@ -148,13 +155,26 @@ class TwoLayerSearch:
             plans,
             first_time,
             elapsed,
-            collect_stats(parts, elapsed),
+            {**collect_stats(parts, elapsed), "restarts": self.restarts},
             tuple(t for t in trees if t is not None),
             tuple(self.windows),
             report,
         )
 
     _last_failure: str = ""
+    restarts: int = 0
+
+    def _restart(self, round_start: int) -> bool:
+        """Whether to search again after every tree of this round was exhausted."""
+        if self.restarts >= self.settings.restarts:
+            return False
+        sampled = {Rule.IK.value, Rule.COLLISION.value, Rule.CONSTRAINED.value, Rule.MOTION.value}
+        trees = self.parts.trees_built[round_start:]
+        if not any(sampled & t.stats.pruned.keys() for t in trees):
+            return False  # the rules alone ruled every branch out: new samples cannot help
+        self.restarts += 1
+        logger.info("every window's tree is exhausted: restart %d with fresh samples", self.restarts)
+        return True
 
     def _end_state(self, leaf: Node | None) -> WorldState:
         assert leaf is not None

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import importlib
 import logging
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -49,6 +50,11 @@ class SearchSettings:
         motion: motion-layer settings.
         capability: capability-map settings (``None``: the default map).
         closed_form_samples: samples of the free joint in closed-form IK.
+        restarts: when every tree is exhausted and a sampled check (IK, collision,
+            constrained path, motion) pruned a node, search again from the first
+            window with fresh samples, at most this many times: a node holds one
+            IK sample, and an unlucky one early on can leave later windows without
+            a branch.
     """
 
     mode: Mode = Mode.FULL
@@ -61,6 +67,7 @@ class SearchSettings:
     motion: MotionSettings = field(default_factory=MotionSettings)
     capability: CapabilitySettings | None = None
     closed_form_samples: int = 16
+    restarts: int = 4
 
 
 @dataclass
@@ -107,6 +114,10 @@ def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -
         robot, problem, spatial, checkers, motion_settings, rng, keyframes_while_planning=baseline
     )
     q0 = start_configuration(problem, robot)  # checks the start against the robot
+    if motion_settings.timing.spline:
+        # TOPP-RA loads SciPy's interpolation and matplotlib (about 0.8 s): a one-off
+        # cost of the process, paid here, in the set-up, rather than by the first plan
+        importlib.import_module("toppra")
     return Components(
         start=WorldState.initial(problem, None if baseline else q0),
         motion_start=WorldState.initial(problem, q0),

@@ -58,6 +58,9 @@ class SpatialSettings:
             random seeds: the baseline's goal sampling).
         pre_tolerance: how far [m] / [rad] the object may be from a listed pre pose.
         padding: collision safety margin [m].
+        goal_self_clearance: IK goals keep the robot's own links (one arm from the
+            other, an arm from the base) this far apart [m]: a goal where the arms
+            touch leaves the motion planner no room to reach it.
         carry_lift: a free two-arm carry lifts the object this high before travelling [m].
         lookahead_seeds: base poses tried for a container task whose embedded tasks
             would otherwise be out of the free arm's reach.
@@ -69,6 +72,7 @@ class SpatialSettings:
     closed_form: bool = True
     pre_tolerance: float = 1e-3
     padding: float = 0.0
+    goal_self_clearance: float = 0.005
     carry_lift: float = 0.1
     lookahead_seeds: int = 12
     # check each followed step as finely as the p2p planner's final check (5 mm)
@@ -111,12 +115,16 @@ class CheckerCache:
 
         self._keys: dict[int, str] = {}
 
-    def get(self, scene: Scene, attachments: tuple[Attachment, ...]) -> CollisionChecker:
-        """The checker for this scene and these held objects."""
-        key = hashlib.sha1(repr((scene, attachments)).encode()).hexdigest()
+    def get(
+        self, scene: Scene, attachments: tuple[Attachment, ...], self_padding: float = 0.0
+    ) -> CollisionChecker:
+        """The checker for this scene and these held objects (and this margin between the robot's links)."""
+        key = hashlib.sha1(repr((scene, attachments, self_padding)).encode()).hexdigest()
         checker = self._cache.get(key)
         if checker is None:
-            checker = CollisionChecker(self.robot, scene, attachments, padding=self.padding)
+            checker = CollisionChecker(
+                self.robot, scene, attachments, padding=self.padding, self_padding=self_padding
+            )
             self._cache[key] = checker
             self._keys[id(checker)] = key
         return checker
@@ -400,7 +408,8 @@ class SpatialChecker:
         kf: KeyFrames,
     ) -> FloatArray | None:
         """A start seed for a task whose path moves the base: solve the end with the
-        free arm at its next target, then move that base back by the object's travel."""
+        free arm at its next target, then move that base back by as much as the base
+        travelled along the first attempt's path."""
         ahead = self._lookahead_targets(task, kf)
         if not ahead:
             return None
@@ -410,10 +419,10 @@ class SpatialChecker:
         end = self._guided_seed(kf.q_post, agent_set, targets, ahead, checker)
         if end is None:
             return None
-        travel = np.subtract(kf.post_pose.position, kf.pre_pose.position)
+        # the base travelled this far along the first attempt's path: start that much back
         bx, by, _ = self.robot.indices(Agent.BASE)
-        end[bx] -= travel[0]
-        end[by] -= travel[1]
+        end[bx] -= kf.q_post[bx] - kf.q_pre[bx]
+        end[by] -= kf.q_post[by] - kf.q_pre[by]
         return end
 
     def _guided_seed(
@@ -521,6 +530,10 @@ class SpatialChecker:
         checker: CollisionChecker,
     ) -> FloatArray | PruneReason:
         """A collision-free configuration reaching every target, or why there is none."""
+        if self.settings.goal_self_clearance > 0.0:
+            checker = self.checkers.get(
+                checker.scene, checker.attachments, self_padding=self.settings.goal_self_clearance
+            )
         se3 = {a: t.to_se3() if isinstance(t, Pose) else t for a, t in targets.items()}
         arms = [a for a in se3 if a in agent_set.agents]
         closed_form = self.settings.closed_form and not agent_set.has_base and len(agent_set.arms) == 1

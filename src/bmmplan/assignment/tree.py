@@ -3,8 +3,10 @@
 Nodes are expanded depth first; a node's children are the window's ready tasks
 times the six agent sets in the fixed DOF order, so lower-DOF assignments are
 tried first (the branch-guiding heuristic). Each child is pruned at birth by
-the task-constraint rules and then by the spatial check; the reason stays on
-the node.
+the task-constraint rules; its spatial check runs when the search first reaches
+it, so siblings after the first feasible one cost nothing unless the search
+backs up to them. The order in which branches are found is the same as with
+checks at birth. A pruned node keeps its reason.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from bmmplan.assignment.heuristics import task_rule
-from bmmplan.assignment.node import Node, NodeStatus, PruneReason, Rule
+from bmmplan.assignment.node import KeyFrames, Node, NodeStatus, PruneReason, Rule
 from bmmplan.assignment.spatial import SpatialChecker, symbolic_keyframes
 from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.transition import advance
@@ -110,6 +112,8 @@ class AssignmentTree:
             if time.perf_counter() > deadline:
                 return BranchResult(BranchStatus.TIMEOUT)
             _, _, node = heapq.heappop(self._heap)
+            if not self._settle(node):
+                continue
             if node.depth == len(self.window.tasks):
                 node.status = NodeStatus.LEAF
                 self.stats.branches += 1
@@ -158,18 +162,37 @@ class AssignmentTree:
         parent.children.append(child)
         self.stats.generated += 1
         reason = task_rule(self.problem, task, agent_set, parent.state)
-        if reason is None:
-            if self.spatial is None:
-                kf = symbolic_keyframes(self.problem, task, agent_set, parent.state)
-            else:
-                outcome = self.spatial.check(task, agent_set, parent.state)
-                reason, kf = outcome.reason, outcome.keyframes
-        if reason is not None or kf is None:
-            child.status = NodeStatus.PRUNED
-            child.reason = reason or PruneReason(Rule.GRASP, "no key frames")
-            self.stats.pruned[child.reason.rule.value] += 1
-            return child
-        child.keyframes = kf
-        q_post = kf.q_post if self.spatial is not None else None
-        child.state = advance(self.problem, parent.state, task, agent_set, kf.grips, kf.post_pose, q_post)
+        if reason is not None:
+            self._prune(child, reason)
+        elif self.spatial is None:
+            self._admit(child, symbolic_keyframes(self.problem, task, agent_set, parent.state))
         return child
+
+    def _settle(self, node: Node) -> bool:
+        """Run a reached node's spatial check, if it has not run; False when it prunes."""
+        if node.task is None or node.keyframes is not None or self.spatial is None:
+            return True
+        assert node.agent_set is not None and node.parent is not None
+        task = self.problem.network.task(node.task)
+        outcome = self.spatial.check(task, node.agent_set, node.parent.state)
+        if outcome.keyframes is None:
+            self._prune(node, outcome.reason)
+            return False
+        self._admit(node, outcome.keyframes)
+        return True
+
+    def _prune(self, node: Node, reason: PruneReason | None) -> None:
+        node.status = NodeStatus.PRUNED
+        node.reason = reason or PruneReason(Rule.GRASP, "no key frames")
+        self.stats.pruned[node.reason.rule.value] += 1
+
+    def _admit(self, node: Node, kf: KeyFrames | None) -> None:
+        if kf is None:
+            self._prune(node, None)
+            return
+        assert node.task is not None and node.agent_set is not None and node.parent is not None
+        task = self.problem.network.task(node.task)
+        node.keyframes = kf
+        q_post = kf.q_post if self.spatial is not None else None
+        parent = node.parent.state
+        node.state = advance(self.problem, parent, task, node.agent_set, kf.grips, kf.post_pose, q_post)

@@ -15,6 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from bmmplan.geometry import FloatArray
+from bmmplan.robot.agents import Agent
 from bmmplan.robot.robot import Robot
 from bmmplan.robot.scene import Attachment, Scene
 
@@ -51,6 +52,7 @@ class CollisionChecker:
         attachments: tuple[Attachment, ...] = (),
         *,
         padding: float = 0.0,
+        self_padding: float = 0.0,
     ) -> None:
         """Build the checker.
 
@@ -59,11 +61,15 @@ class CollisionChecker:
             scene: static obstacles (default: none).
             attachments: objects held by the arms.
             padding: safety margin [m]; bodies closer than this count as colliding.
+            self_padding: the margin between links of two different agents (one
+                arm and the other, an arm and the base), where larger than
+                ``padding`` [m]; IK goals keep the arms this far apart.
         """
         self.robot = robot
         self.scene = scene or Scene()
         self.attachments = attachments
         self.padding = padding
+        self.self_padding = max(padding, self_padding)
         model = robot.model
         gm = robot_geometry(robot).copy()
         self._body: list[str] = [model.frames[g.parentFrame].name for g in gm.geometryObjects]
@@ -87,14 +93,27 @@ class CollisionChecker:
         self._add_pairs()
         self.geometry_data = pin.GeometryData(gm)
         self._broad_data = pin.GeometryData(gm)
+        agent_of = self._agents_of_robot_bodies()
         for data in (self.geometry_data, self._broad_data):
-            for req in data.collisionRequests:
-                req.security_margin = padding
+            for req, pair in zip(data.collisionRequests, gm.collisionPairs, strict=True):
+                a, b = agent_of.get(pair.first), agent_of.get(pair.second)
+                req.security_margin = self.self_padding if a and b and a != b else padding
         # The AABB-tree broad phase skips far pairs before coal's narrow phase:
         # 2-3x faster than testing all pairs, with the same verdicts.
         self._broad = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(model, gm, self._broad_data)
         self._data = model.createData()
         self.checks = 0
+
+    def _agents_of_robot_bodies(self) -> dict[int, Agent]:
+        """The agent that moves each robot geometry, by geometry index."""
+        model = self.robot.model
+        by_q = {i: agent for agent in Agent for i in self.robot.indices(agent)}
+        out: dict[int, Agent] = {}
+        for g, geom in enumerate(self.geometry.geometryObjects[: self._robot_count]):
+            agent = by_q.get(model.joints[geom.parentJoint].idx_q)
+            if agent is not None:
+                out[g] = agent
+        return out
 
     def _add_pairs(self) -> None:
         robot, gm = self.robot, self.geometry
@@ -135,7 +154,7 @@ class CollisionChecker:
         """True when ``q`` has no self, world or attached-object collision."""
         self.checks += 1
         qa = np.asarray(q, dtype=float)
-        if self.padding > 0.0:
+        if self.self_padding > 0.0:
             return not pin.computeCollisions(
                 self.robot.model, self._data, self.geometry, self.geometry_data, qa, True
             )

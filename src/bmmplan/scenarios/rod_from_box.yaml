@@ -39,8 +39,8 @@ objects:
     pose: [2.25, 0.0, 0.786, 0, 1.5707963, 0]
     grasps:
       # from above, fingers across the rod: near its near end (right arm only) ...
-      - {name: near_end, pose: [0.0, 0.0, -0.4, 0, 1.5707963, 0], arm: right}
-      - {name: near_end_flipped, pose: [0.0, 0.0, -0.4, 0, 1.5707963, 3.1415927], arm: right}
+      - {name: near_end, pose: [0.0, 0.0, -0.43, 0, 1.5707963, 0], arm: right}
+      - {name: near_end_flipped, pose: [0.0, 0.0, -0.43, 0, 1.5707963, 3.1415927], arm: right}
       # ... and 0.15 m further along (left arm only)
       - {name: middle, pose: [0.0, 0.0, -0.25, 0, 1.5707963, 0], arm: left}
       - {name: middle_flipped, pose: [0.0, 0.0, -0.25, 0, 1.5707963, 3.1415927], arm: left}

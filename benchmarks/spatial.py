@@ -147,10 +147,9 @@ def capability(
         single.append((time.perf_counter() - t) * 1e6)
     single_us = statistics.median(single)
     sweep = {}
-    for threshold in (0.4, 0.5, 0.6, 0.7):
-        other = CapabilityMap(
-            robot, ARM, dataclasses.replace(cap.settings, threshold=threshold), cap.grid, cap.bins, cap.score
-        )
+    for threshold in (0.5, 0.6, 0.65, 0.7, 0.75, 0.8):
+        settings = dataclasses.replace(cap.settings, threshold=threshold)
+        other = CapabilityMap(robot, ARM, settings, cap.grid, cap.bins, cap.wrist_score)
         flags, _ = other.query(poses)
         sweep[str(threshold)] = _agreement(flags, truth)
     reachable, _ = cap.query(poses)

@@ -11,7 +11,8 @@ import pytest
 
 from bmmplan.geometry import Pose
 from bmmplan.robot.agents import Agent
-from bmmplan.robot.capability import CapabilityMap, CapabilitySettings, DirectionBins, cache_dir
+from bmmplan.robot.capability import CapabilityMap, CapabilitySettings, DirectionBins, Grid, cache_dir
+from bmmplan.robot.capability_lookup import interpolate, padded_table, wrist_offset, wrist_points
 from bmmplan.robot.ik import arm_chain
 from bmmplan.robot.robot import Robot
 
@@ -45,6 +46,40 @@ def test_map_calls_fk_poses_reachable(robot: Robot, coarse_map: CapabilityMap) -
     reachable, index = coarse_map.query(fk_poses(robot, Agent.RIGHT, 4000, seed=11))
     assert reachable.mean() >= 0.95
     assert np.all((index >= 0.0) & (index <= 1.0)) and index[reachable].min() > 0.0
+
+
+def test_wrist_point_moves_with_the_first_four_joints_only(robot: Robot) -> None:
+    """The iiwa's wrist point (0.206 m behind the tip) stays put when joints 5 to 7 turn."""
+    chain = arm_chain(robot, Agent.RIGHT, robot.model.createData())
+    assert chain is not None
+    offset = wrist_offset(chain)
+    assert np.allclose(offset, [0.0, 0.0, 0.206], atol=1e-12)
+    idx = list(robot.indices(Agent.RIGHT))
+    rng = np.random.default_rng(17)
+    qs = rng.uniform(robot.lower[idx], robot.upper[idx], (100, len(idx)))
+    turned = qs.copy()
+    turned[:, 4:] = rng.uniform(robot.lower[idx][4:], robot.upper[idx][4:], (100, 3))
+    a, b = wrist_points(chain.matrices(qs), offset), wrist_points(chain.matrices(turned), offset)
+    assert np.abs(a - b).max() < 1e-9
+
+
+def test_interpolation_meets_the_scores_at_voxel_centres_and_is_linear_between() -> None:
+    """Trilinear interpolation returns a voxel's score at its centre, means halfway, zero beyond the grid."""
+    grid = Grid(np.array([0.0, 0.0, 0.0]), 0.1, (3, 4, 5))
+    rng = np.random.default_rng(18)
+    scores = rng.integers(0, 256, (grid.size, 6)).astype(np.uint8)
+    table = padded_table(scores, grid)
+    centres = grid.centres()
+    cells = rng.integers(0, 6, grid.size)
+    at_centres = interpolate(table, grid, centres, cells)
+    assert np.allclose(at_centres, scores[np.arange(grid.size), cells])
+    step = np.array([0.0, 0.0, 0.05])  # halfway to the next voxel along z
+    inner = np.flatnonzero(np.arange(grid.size) % grid.shape[2] < grid.shape[2] - 1)
+    halfway = interpolate(table, grid, centres[inner] + step, cells[inner])
+    expected = 0.5 * (scores[inner, cells[inner]].astype(float) + scores[inner + 1, cells[inner]])
+    assert np.allclose(halfway, expected)
+    beyond = interpolate(table, grid, np.array([[-0.2, 0.1, 0.1], [0.1, 0.5, 0.1]]), np.array([0, 1]))
+    assert np.all(beyond == 0.0)
 
 
 def test_far_poses_are_unreachable(coarse_map: CapabilityMap) -> None:
@@ -86,7 +121,9 @@ def test_direction_bins_cover_the_sphere() -> None:
 
 def test_roll_bins_split_cells_and_still_cover_fk_poses(robot: Robot) -> None:
     """With 4 roll bins each direction has 4 cells, and FK poses are still >= 90% reachable."""
-    settings = CapabilitySettings(voxel=0.15, directions=30, roll_bins=4, samples=1_500_000, turns=48, seed=4)
+    settings = CapabilitySettings(
+        voxel=0.15, directions=30, roll_bins=4, samples=1_500_000, turns=48, threshold=0.5, seed=4
+    )
     cap = CapabilityMap.build(robot, Agent.LEFT, settings)
     assert cap.score.shape[1] == cap.bins.count * 4
     reachable, _ = cap.query(fk_poses(robot, Agent.LEFT, 2000, seed=15))

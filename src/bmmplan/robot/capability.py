@@ -2,22 +2,29 @@
 
 A map is a voxel grid in the arm's mount frame; each voxel holds a score per
 approach direction (the end effector's z axis, binned on the sphere) and roll
-bin (rotation about that axis). It is built from forward kinematics of random
-joint vectors, vectorised, with one trick: turning the whole arm about its first
-joint axis moves the tip on a circle and turns the approach direction with it,
-so each forward-kinematics sample yields ``turns`` samples for the cost of a 2D
-rotation.
+bin (rotation about that axis). Scores are keyed by the arm's wrist point (where
+its last three axes meet; the tip for an arm without a spherical wrist), whose
+reach does not depend on the approach direction (see
+:mod:`bmmplan.robot.capability_lookup`). The map is built from forward kinematics
+of random joint vectors, vectorised, with one trick: turning the whole arm about
+its first joint axis moves the wrist point on a circle and turns the approach
+direction with it, so each forward-kinematics sample yields ``turns`` samples for
+the cost of a 2D rotation.
 
 A cell that any sample hit is only partly reachable near the workspace's
 boundary, and marking it reachable errs there. So the hit flags are smoothed
 over neighbouring directions and voxels into a score in [0, 1] (the weighted
 fraction of the neighbourhood reached; this also fills cells that sampling
-missed), and a pose is reachable when its cell's score reaches ``threshold``.
-The reachability index of a voxel is the fraction of its (direction, roll)
-cells that are reachable. The map ignores collisions: the IK that follows checks
-them.
+missed). A query interpolates the scores of its direction cell trilinearly
+between the voxel centres around its wrist point, and the pose is reachable
+when that score reaches ``threshold``. Per tip voxel and cell,
+:attr:`CapabilityMap.score` is the highest score a pose of that cell can read
+(an upper estimate); the reachability index of a tip voxel is the fraction of its
+(direction, roll) cells whose upper score reaches ``threshold``, so a reachable
+pose's voxel has a positive index and pruning by a low index errs towards keeping.
+The map ignores collisions: the IK that follows checks them.
 
-Maps are cached as ``.npz`` files keyed by a hash of what they depend on in the
+Maps are cached (:mod:`bmmplan.robot.capability_cache`) as ``.npz`` files keyed by a hash of what they depend on in the
 robot model (the arm's kinematic chain in its mount frame and its joint limits)
 and of the settings, in ``$BMMPLAN_CACHE_DIR`` (else ``$XDG_CACHE_HOME/bmmplan``,
 else ``~/.cache/bmmplan``); a changed arm or setting has another key, so the map
@@ -27,11 +34,8 @@ is rebuilt on first use. Two arms of the same make share one file.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import logging
 import math
-import os
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -43,6 +47,7 @@ import pinocchio as pin
 from bmmplan.errors import RobotError
 from bmmplan.geometry import FloatArray
 from bmmplan.robot.agents import Agent
+from bmmplan.robot.capability_cache import FORMAT_VERSION, cache_dir, map_key, read_map, read_meta, write_map
 from bmmplan.robot.capability_grid import (
     CapabilitySettings,
     DirectionBins,
@@ -53,23 +58,21 @@ from bmmplan.robot.capability_grid import (
     sample_cells,
     smooth_hits,
 )
+from bmmplan.robot.capability_lookup import (
+    corner_offsets,
+    interpolate,
+    interpolate_one,
+    padded_table,
+    tip_scores,
+    wrist_offset,
+    wrist_points,
+)
 from bmmplan.robot.chain import ArmChain, arm_chain
 from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)
 
 __all__ = ["CapabilityMap", "CapabilitySettings", "DirectionBins", "Grid", "cache_dir"]
-
-FORMAT_VERSION = 1
-
-
-def cache_dir() -> Path:
-    """The directory maps are cached in (see the module docstring)."""
-    env = os.environ.get("BMMPLAN_CACHE_DIR")
-    if env:
-        return Path(env)
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    return (Path(xdg) if xdg else Path.home() / ".cache") / "bmmplan"
 
 
 class CapabilityMap:
@@ -82,9 +85,13 @@ class CapabilityMap:
         model_hash: the robot model's hash.
         grid: the voxel grid.
         bins: the approach-direction bins.
-        score: smoothed reach per cell, shape (voxels, directions * roll_bins), uint8 (255 = 1).
-        reachable: ``score >= threshold``, same shape (bools).
-        index: reachability index per voxel, shape (voxels,), in [0, 1].
+        offset: the tip's offset from the wrist point in the end-effector frame, shape (3,) [m].
+        wrist_score: smoothed reach per cell keyed by the wrist point's voxel, shape
+            (voxels, directions * roll_bins), uint8 (255 = 1); queries interpolate it.
+        score: per tip voxel and cell, the highest ``wrist_score`` a pose of the cell reads,
+            same shape and dtype.
+        reachable: ``score >= threshold``, same shape (bools), by tip voxel.
+        index: reachability index per tip voxel, shape (voxels,), in [0, 1].
         build_s: build time [s] (0 when unknown).
         source: ``"built"`` or ``"cache"``.
     """
@@ -96,7 +103,7 @@ class CapabilityMap:
         settings: CapabilitySettings,
         grid: Grid,
         bins: DirectionBins,
-        score: np.ndarray,
+        wrist_score: np.ndarray,
         *,
         build_s: float = 0.0,
         source: str = "built",
@@ -108,12 +115,19 @@ class CapabilityMap:
         self.model_hash = robot.model_hash
         self.grid = grid
         self.bins = bins
-        self.score = score
-        self.reachable: np.ndarray = score >= np.uint8(min(255, max(1, round(255 * settings.threshold))))
+        self.offset = wrist_offset(_chain(robot, arm))
+        self.wrist_score = wrist_score
+        self.score = tip_scores(wrist_score, grid, bins, settings.roll_bins, self.offset)
+        self._least = min(255.0, max(1.0, 255.0 * settings.threshold))  # least reachable score
+        self.reachable: np.ndarray = self.score >= self._least
         self.index: FloatArray = self.reachable.mean(axis=1)
+        self._index = self.index.tolist()  # the fastest element access from Python
         self.build_s = build_s
         self.source = source
-        self._flat = self.reachable.reshape(-1)
+        self._table = padded_table(wrist_score, grid)
+        self._corners = corner_offsets(grid)
+        self._view = self._table.data  # a memoryview: the fastest element access from Python
+        self._offset = tuple(float(v) for v in self.offset)
         self._polar_frame = tuple(tuple(float(v) for v in vec) for vec in (bins.axis, bins.e1, bins.e2))
         self._per_ring = [int(v) for v in bins.per_ring]
         self._ring_start = [int(v) for v in bins.start]
@@ -121,7 +135,6 @@ class CapabilityMap:
         self._mount_in_base: pin.SE3 | None = None
         self._mount_in_base = self._mount_from_base()
         self._grid_origin = tuple(float(v) for v in grid.origin)
-        self._width = int(self.reachable.shape[1])
         fixed = self._mount_in_base or pin.SE3.Identity()
         self._mount_rot_t = fixed.rotation.T.tolist()  # rows of M.R^T
         self._mount_trans = fixed.translation.tolist()
@@ -150,6 +163,7 @@ class CapabilityMap:
         chain = _chain(robot, arm)
         bins = DirectionBins(s.directions, chain.axes[0])
         grid = grid_for(chain, s.voxel)
+        offset = wrist_offset(chain)
         width = bins.count * s.roll_bins
         reached = np.zeros(grid.size * width, dtype=bool)
         idx = list(robot.indices(arm))
@@ -160,13 +174,15 @@ class CapabilityMap:
         for start in range(0, total, chunk):
             m = min(chunk, total - start)
             qs = rng.uniform(lower, upper, (m, len(idx)))
-            reached[sample_cells(chain, bins, grid, s, qs, (lower[0], upper[0]), rng)] = True
+            reached[sample_cells(chain, bins, grid, s, qs, (lower[0], upper[0]), rng, offset)] = True
             if progress is not None:
                 progress(min(1.0, (start + m) / total))
-        score = smooth_hits(reached.reshape(grid.size, width), grid, bins, s)
-        build_s = time.perf_counter() - t0
-        logger.info("capability map of the %s arm built in %.1f s", arm.value, build_s)
-        return CapabilityMap(robot, arm, s, grid, bins, score, build_s=build_s)
+        cap = CapabilityMap(
+            robot, arm, s, grid, bins, smooth_hits(reached.reshape(grid.size, width), grid, bins, s)
+        )
+        cap.build_s = time.perf_counter() - t0  # the tip voxels' resampling included
+        logger.info("capability map of the %s arm built in %.1f s", arm.value, cap.build_s)
+        return cap
 
     # ------------------------------------------------------------------ queries
     def query(self, poses_in_mount: FloatArray) -> tuple[np.ndarray, np.ndarray]:
@@ -176,7 +192,7 @@ class CapabilityMap:
             poses_in_mount: homogeneous matrices, shape (n, 4, 4) (or (4, 4)).
 
         Returns:
-            ``reachable`` (n,) bools and the voxel's reachability ``index`` (n,) in [0, 1]
+            ``reachable`` (n,) bools and the tip voxel's reachability ``index`` (n,) in [0, 1]
             (0 outside the grid).
         """
         poses = np.asarray(poses_in_mount, dtype=float).reshape(-1, 4, 4)
@@ -185,9 +201,8 @@ class CapabilityMap:
         if self.settings.roll_bins > 1:
             roll = roll_angle(poses[:, :3, 2], poses[:, :3, 0], self.bins)
             cell = cell * self.settings.roll_bins + roll_bin(roll, self.settings.roll_bins)
-        width = self.reachable.shape[1]
-        reachable = self._flat[voxel * width + cell] & inside
-        return reachable, np.where(inside, self.index[voxel], 0.0)
+        score = interpolate(self._table, self.grid, wrist_points(poses, self.offset), cell)
+        return (score >= self._least) & inside, np.where(inside, self.index[voxel], 0.0)
 
     def query_one(self, pose_in_mount: pin.SE3) -> tuple[bool, float]:
         """:meth:`query` for one pose, in plain Python arithmetic (no array overhead)."""
@@ -204,22 +219,37 @@ class CapabilityMap:
         if not (0 <= i < shape[0] and 0 <= j < shape[1] and 0 <= k < shape[2]):
             return False, 0.0
         voxel = (i * shape[1] + j) * shape[2] + k
-        ax, e1, e2 = self._polar_frame
-        polar = math.acos(max(-1.0, min(1.0, _dot(d, ax))))
+        u0, u1, u2 = self._offset  # the wrist point is p - R u, R = [x, d x x, d]
+        y = (d[1] * x[2] - d[2] * x[1], d[2] * x[0] - d[0] * x[2], d[0] * x[1] - d[1] * x[0])
+        w = (
+            p[0] - (x[0] * u0 + y[0] * u1 + d[0] * u2),
+            p[1] - (x[1] * u0 + y[1] * u1 + d[1] * u2),
+            p[2] - (x[2] * u0 + y[2] * u1 + d[2] * u2),
+        )
+        (ax0, ax1, ax2), (e10, e11, e12), (e20, e21, e22) = self._polar_frame
+        polar = math.acos(max(-1.0, min(1.0, d[0] * ax0 + d[1] * ax1 + d[2] * ax2)))
         ring = min(int(polar * bins.rings / math.pi), bins.rings - 1)
         n = self._per_ring[ring]
-        azimuth = math.atan2(_dot(d, e2), _dot(d, e1)) % (2.0 * math.pi)
+        azimuth = math.atan2(d[0] * e20 + d[1] * e21 + d[2] * e22, d[0] * e10 + d[1] * e11 + d[2] * e12) % (
+            2.0 * math.pi
+        )
         cell = self._ring_start[ring] + min(int(azimuth * n / (2.0 * math.pi)), n - 1)
         if self.settings.roll_bins > 1:
             roll = roll_angle(np.array([d], dtype=float), np.array([x], dtype=float), bins)
             cell = cell * self.settings.roll_bins + int(roll_bin(roll, self.settings.roll_bins)[0])
-        return bool(self._flat.item(voxel * self._width + cell)), float(self.index.item(voxel))
+        score = interpolate_one(self._view, o, v, shape, self._corners, w, cell)
+        return score >= self._least, self._index[voxel]
 
     def query_world(self, q: FloatArray, targets: Sequence[pin.SE3]) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`query` for world end-effector targets, the mount placed by configuration ``q`` (nq,)."""
+        if self._mount_in_base is not None and len(targets) == 1:  # the planner's usual query
+            flag, index = self.query_world_one(q, targets[0])
+            return np.array([flag]), np.array([index])
         if self._mount_in_base is not None and len(targets) <= 4:
             answers = [self.query_world_one(q, t) for t in targets]
-            return np.array([a[0] for a in answers], dtype=bool), np.array([a[1] for a in answers])
+            return np.array([a for a, _ in answers], dtype=bool), np.array(
+                [i for _, i in answers], dtype=float
+            )
         mount = self.robot.mount_pose(q, self.arm)
         world = np.array([t.homogeneous for t in targets]).reshape(-1, 4, 4)
         return self.query(np.asarray(mount.inverse().homogeneous) @ world)
@@ -235,15 +265,17 @@ class CapabilityMap:
         bx, by, byaw = self._base_idx
         yaw = float(q[byaw])
         c, s = math.cos(yaw), math.sin(yaw)
-        (r0, r1, r2), t = self._mount_rot_t, self._mount_trans
-        m = target.homogeneous.tolist()
-        px, py, pz = m[0][3] - float(q[bx]), m[1][3] - float(q[by]), m[2][3]
-        v = (c * px + s * py - t[0], -s * px + c * py - t[1], pz - t[2])
-        p = (_dot(r0, v), _dot(r1, v), _dot(r2, v))
-        v = (c * m[0][2] + s * m[1][2], -s * m[0][2] + c * m[1][2], m[2][2])
-        d = (_dot(r0, v), _dot(r1, v), _dot(r2, v))
-        v = (c * m[0][0] + s * m[1][0], -s * m[0][0] + c * m[1][0], m[2][0])
-        return self._query_parts(p, d, (_dot(r0, v), _dot(r1, v), _dot(r2, v)))
+        (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = self._mount_rot_t
+        t0, t1, t2 = self._mount_trans
+        m0, m1, m2, _ = target.homogeneous.tolist()
+        px, py = m0[3] - float(q[bx]), m1[3] - float(q[by])
+        v0, v1, v2 = c * px + s * py - t0, -s * px + c * py - t1, m2[3] - t2
+        p = (a0 * v0 + a1 * v1 + a2 * v2, b0 * v0 + b1 * v1 + b2 * v2, c0 * v0 + c1 * v1 + c2 * v2)
+        v0, v1, v2 = c * m0[2] + s * m1[2], -s * m0[2] + c * m1[2], m2[2]
+        d = (a0 * v0 + a1 * v1 + a2 * v2, b0 * v0 + b1 * v1 + b2 * v2, c0 * v0 + c1 * v1 + c2 * v2)
+        v0, v1, v2 = c * m0[0] + s * m1[0], -s * m0[0] + c * m1[0], m2[0]
+        x = (a0 * v0 + a1 * v1 + a2 * v2, b0 * v0 + b1 * v1 + b2 * v2, c0 * v0 + c1 * v1 + c2 * v2)
+        return self._query_parts(p, d, x)
 
     def _mount_from_base(self) -> pin.SE3 | None:
         """The mount in the base frame when the mount moves only with a planar x, y, yaw base, else None."""
@@ -267,14 +299,8 @@ class CapabilityMap:
 
         Two arms with the same chain and limits in their mount frames share a map.
         """
-        chain = _chain(robot, arm)
         idx = list(robot.indices(arm))
-        fields = dataclasses.asdict(settings)
-        fields.pop("threshold")
-        digest = hashlib.sha256(json.dumps([FORMAT_VERSION, fields], sort_keys=True).encode())
-        for array in (chain.axes, chain.offsets, chain.ee_rotation, robot.lower[idx], robot.upper[idx]):
-            digest.update((np.round(np.asarray(array, dtype=float), 9) + 0.0).tobytes())  # no -0.0
-        return digest.hexdigest()[:16]
+        return map_key(_chain(robot, arm), robot.lower[idx], robot.upper[idx], settings)
 
     @staticmethod
     def cache_path(robot: Robot, arm: Agent, settings: CapabilitySettings | None = None) -> Path:
@@ -310,9 +336,7 @@ class CapabilityMap:
 
     def save(self, path: Path) -> None:
         """Write the map to ``path`` (atomically: a temporary file, then a rename)."""
-        path.parent.mkdir(parents=True, exist_ok=True)
         meta = {
-            "format": FORMAT_VERSION,
             "key": CapabilityMap.cache_key(self.robot, self.arm, self.settings),
             "robot": self.robot.name,
             "model_hash": self.model_hash,
@@ -323,17 +347,12 @@ class CapabilityMap:
             "origin": self.grid.origin.tolist(),
             "shape": list(self.grid.shape),
         }
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        with tmp.open("wb") as fh:
-            np.savez_compressed(fh, meta=np.array(json.dumps(meta)), score=self.score)
-        os.replace(tmp, path)
+        write_map(path, meta, self.wrist_score)
 
     @staticmethod
     def read_meta(path: Path) -> dict[str, Any]:
         """The metadata of a cached map file: key, robot, arm, settings, build time, grid."""
-        with np.load(path) as data:
-            meta: dict[str, Any] = json.loads(str(data["meta"]))
-        return meta
+        return read_meta(path)
 
     @staticmethod
     def load(
@@ -343,22 +362,22 @@ class CapabilityMap:
 
         Raises:
             ValueError: the file was built for another chain, other settings or another format.
+            KeyError: the file lacks an entry (an older format).
         """
-        with np.load(path) as data:
-            meta = json.loads(str(data["meta"]))
-            score = data["score"]
+        meta, wrist_score = read_map(path)
+        if meta["format"] != FORMAT_VERSION:
+            raise ValueError(
+                f"the map {path} has format {meta['format']}; this version reads {FORMAT_VERSION}"
+            )
         settings = CapabilitySettings(**{**meta["settings"], "threshold": threshold})
-        if meta["format"] != FORMAT_VERSION or meta["key"] != CapabilityMap.cache_key(robot, arm, settings):
-            raise ValueError(f"the map (key {meta['key']}, format {meta['format']}) is for another arm model")
+        if meta["key"] != CapabilityMap.cache_key(robot, arm, settings):
+            raise ValueError(f"the map {path} (key {meta['key']}) is for another arm model")
         bins = DirectionBins(settings.directions, np.array(meta["axis"]))
-        grid = Grid(
-            np.array(meta["origin"]), settings.voxel, (meta["shape"][0], meta["shape"][1], meta["shape"][2])
+        shape = meta["shape"]
+        grid = Grid(np.array(meta["origin"]), settings.voxel, (shape[0], shape[1], shape[2]))
+        return CapabilityMap(
+            robot, arm, settings, grid, bins, wrist_score, build_s=meta["build_s"], source="cache"
         )
-        return CapabilityMap(robot, arm, settings, grid, bins, score, build_s=meta["build_s"], source="cache")
-
-
-def _dot(a: Sequence[float], b: Sequence[float]) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def _chain(robot: Robot, arm: Agent) -> ArmChain:

@@ -2,8 +2,9 @@
 
 The grid of voxels, the bins of approach directions on the sphere, the roll
 angle, the sampling of cells by forward kinematics (with turns about the first
-joint axis) and the smoothing of hit flags into scores. :mod:`bmmplan.robot.capability`
-holds the map itself.
+joint axis; a sample's cell is that of its wrist point, see
+:mod:`bmmplan.robot.capability_lookup`) and the smoothing of hit flags into scores.
+:mod:`bmmplan.robot.capability` holds the map itself.
 """
 
 from __future__ import annotations
@@ -31,20 +32,22 @@ class CapabilitySettings:
         blur_angle: angular width of the direction smoothing [rad].
         blur_position: weight of each of the 26 neighbouring voxels (the voxel's own is 1)
             per axis, i.e. the 1D kernel is (w, 1, w).
-        threshold: least score of a reachable cell (not part of the cache key: it
-            applies at query time).
+        threshold: least score, interpolated in position, of a reachable pose (not part of
+            the cache key: it applies at query time). A hit flag says that some pose in the
+            cell is reachable, so a score errs towards reachable and the threshold is high;
+            0.7 is tuned for the default discretisation, coarser maps want less (about 0.5).
         seed: seed of the random joint vectors.
     """
 
     voxel: float = 0.05
     directions: int = 200
     roll_bins: int = 1
-    samples: int = 60_000_000
+    samples: int = 100_000_000
     turns: int = 96
     blur_neighbours: int = 7
     blur_angle: float = 0.2
     blur_position: float = 0.5
-    threshold: float = 0.6
+    threshold: float = 0.7
     seed: int = 0
 
 
@@ -186,15 +189,18 @@ def sample_cells(
     qs: FloatArray,
     first_range: tuple[float, float],
     rng: np.random.Generator,
+    offset: FloatArray,
 ) -> np.ndarray:
     """Flat cell indices reached by joint vectors ``qs`` with joint 1 replaced by ``turns`` values.
 
-    Turning by theta about the first axis (through ``p0``) keeps the tip's height along
-    the axis, its polar angle and its roll, and adds theta to both azimuths.
+    A sample's voxel is that of its wrist point, the tip less its rotation times ``offset``
+    (3,) [m]. Turning by theta about the first axis (through ``p0``) keeps the point's
+    height along the axis, its polar angle and its roll, and adds theta to both azimuths.
     """
     qs = qs.copy()
     qs[:, 0] = 0.0
-    rot, pos = chain.forward(qs)
+    rot, tip = chain.forward(qs)
+    pos = tip - rot @ offset
     m, turns = len(qs), max(1, settings.turns)
     lo, hi = first_range
     theta = lo + (np.arange(turns) + rng.uniform(0.0, 1.0, (m, turns))) * ((hi - lo) / turns)

@@ -169,3 +169,41 @@ def test_smooth_dense_path_is_timed_by_toppra_within_limits(robot: Robot) -> Non
     v, a = limit_ratios(robot, res.trajectory)
     assert v <= 1 + TOL and a <= 1 + TOL
     assert np.allclose(res.trajectory.velocities[[0, -1]], 0.0)
+
+
+def consistency_ratio(robot: Robot, traj: Trajectory) -> float:
+    """Worst |dq - mean(v) dt| over its bound a_max dt^2 / 4 (the validator's consistency rule), any joint."""
+    dt = np.diff(traj.times)[:, None]
+    residual = np.abs(
+        np.diff(traj.positions, axis=0) - 0.5 * (traj.velocities[1:] + traj.velocities[:-1]) * dt
+    )
+    return float(np.max(residual / (0.25 * robot.acceleration_limit * dt**2 + TOL)))
+
+
+@pytest.mark.parametrize("waypoints", [21, 41, 81])
+def test_path_along_a_joint_limit_stays_inside_and_consistent(robot: Robot, waypoints: int) -> None:
+    """Where a path runs along a joint limit the spline may not overshoot it: positions stay within the
+    limits and agree with the velocities (regression: clipped positions broke the validator's consistency)."""
+    j, i = robot.index_of("left_joint_5"), robot.index_of("left_joint_4")
+    s = np.linspace(0.0, 1.0, waypoints)
+    path = np.repeat(robot.home[None, :], waypoints, axis=0)
+    path[:, i] += 0.9 * s
+    path[:, j] = np.maximum(robot.lower[j], robot.lower[j] + 0.3 - 0.6 * np.sin(np.pi * s))
+    res = time_parameterize(robot, path)
+    traj = res.trajectory
+    assert res.method is TimingMethod.TOPPRA
+    assert robot.within_limits(traj.positions)
+    assert consistency_ratio(robot, traj) <= 1.0
+    v, a = limit_ratios(robot, traj)
+    assert v <= 1 + TOL and a <= 1 + TOL
+    assert np.allclose(traj.positions[[0, -1]], path[[0, -1]]) and np.allclose(traj.velocities[[0, -1]], 0.0)
+
+
+@pytest.mark.parametrize(("seed", "agents"), [(10, "left"), (11, "right+base"), (12, "left+right")])
+def test_positions_agree_with_velocities(robot: Robot, seed: int, agents: str) -> None:
+    """Between two samples a joint moves the mean of its velocities times the interval, within a_max dt^2 / 4."""
+    for waypoints in (3, 12):
+        traj = time_parameterize(
+            robot, random_path(robot, np.random.default_rng(seed), agents, waypoints)
+        ).trajectory
+        assert consistency_ratio(robot, traj) <= 1.0

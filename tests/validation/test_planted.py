@@ -6,6 +6,7 @@ import dataclasses
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
 import pytest
 
 from bmmplan.geometry import Pose
@@ -108,6 +109,29 @@ def test_velocities_that_do_not_match_positions(
     assert report.by_check("consistency")
     assert all(seg["start"] - 1e-9 <= v.time <= seg["end"] for v in report.by_check("consistency"))
     assert not report.by_check("velocity-limit")
+
+
+def test_positions_clipped_at_a_bound_while_the_velocities_go_on(
+    fresh: Callable[[], Data], check: Callable[..., ValidationReport]
+) -> None:
+    """A joint's positions clipped just below where it turns, its velocities left as they were (the timing
+    bug behind two rejected plans), is a consistency violation, not a limit or a jump one."""
+    data = fresh()
+    q = np.array(data["trajectory"]["positions"])
+    v = np.array(data["trajectory"]["velocities"])
+    turns = (v[:-1] > 0.0) & (v[1:] <= 0.0)  # a joint that rises and turns back down
+    turns[:4], turns[-4:] = False, False
+    m, j = max(zip(*np.nonzero(turns), strict=True), key=lambda mj: v[mj[0] - 3, mj[1]])
+    bound = q[m - 3, j]
+    inside = np.arange(q.shape[0])
+    above = (q[:, j] > bound) & (np.abs(inside - m) < 50)
+    assert above.sum() >= 5
+    for k in np.flatnonzero(above):
+        data["trajectory"]["positions"][k][j] = float(bound)
+    report = check(data)
+    found = report.by_check("consistency")
+    assert found and {v.details["joint"] for v in found} == {data["joint_names"][j]}
+    assert not report.by_check("position-limit") and not report.by_check("jump")
 
 
 def test_base_in_the_wall(fresh: Callable[[], Data], check: Callable[..., ValidationReport]) -> None:

@@ -14,6 +14,13 @@ segment) and the faster of the two is kept: TOPP-RA wins on dense, smooth paths
 (constrained motions, OMPL paths after B-spline smoothing), stop-and-go on a few
 straight segments. When TOPP-RA fails (a degenerate path, a solver error) the
 stop-and-go profile is used: timing never raises on a well-formed path.
+
+The spline must also stay within the joint limits, which TOPP-RA does not know
+of: next to a path that runs along a limit (IK solutions clamped to it) it can
+pass the limit by a fraction of a milliradian. Clipping the positions there
+would leave the velocities saying the joint still moves, a trajectory no
+controller can follow. Instead the path is split at the waypoint nearest the
+worst excursion and the pieces are timed on their own, meeting at rest there.
 """
 
 from __future__ import annotations
@@ -31,6 +38,7 @@ import numpy.typing as npt
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
 from bmmplan.motion.result import Trajectory, hold, limit_ratios
+from bmmplan.motion.stop_and_go import SAME, Samples, stop_and_go
 from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)
@@ -46,7 +54,7 @@ __all__ = [
     "time_parameterize",
 ]
 
-_SAME = 1e-9  # configurations closer than this [rad, m] are the same
+_MAX_SPLITS = 6  # levels of splitting a spline that leaves the joint limits, before stop-and-go
 
 
 class TimingStatus(enum.Enum):
@@ -130,9 +138,9 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     p = np.asarray(path, dtype=float)
     if p.ndim != 2 or p.shape[0] == 0 or p.shape[1] != robot.nq or not np.all(np.isfinite(p)):
         raise BmmplanError(f"a path is a finite array of shape (m >= 1, {robot.nq}), got shape {p.shape}")
-    keep = np.concatenate([[True], np.linalg.norm(np.diff(p, axis=0), axis=1) > _SAME])
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(p, axis=0), axis=1) > SAME])
     p = p[keep]
-    moving = np.flatnonzero(np.ptp(p, axis=0) > _SAME)
+    moving = np.flatnonzero(np.ptp(p, axis=0) > SAME)
     if p.shape[0] < 2 or moving.size == 0:
         trivial = hold(p[0], 0.0)
         return TimingResult(TimingStatus.SUCCESS, TimingMethod.NONE, trivial, time.perf_counter() - t0)
@@ -142,8 +150,9 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     status, message = TimingStatus.SUCCESS, ""
     import toppra  # lazily: toppra imports matplotlib, which the core must not load
 
+    bounds = (robot.lower[moving], robot.upper[moving])
     try:
-        optimal = _toppra(sub, vlim, alim, cfg) if cfg.spline else None
+        optimal = _spline_inside(sub, bounds, vlim, alim, cfg, _MAX_SPLITS) if cfg.spline else None
     except (ValueError, RuntimeError, ArithmeticError, toppra.exceptions.ToppraError) as exc:
         optimal, message = None, f"TOPP-RA raised {type(exc).__name__}: {exc}"
     if optimal is None and not cfg.spline:
@@ -151,12 +160,10 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     if optimal is None:
         status, message = TimingStatus.FALLBACK, message or "TOPP-RA found no parameterisation"
         logger.debug("timing fallback: %s", message)
-    safe = _stop_and_go(sub, vlim, alim, cfg.sample_dt)
+    safe = stop_and_go(sub, vlim, alim, cfg.sample_dt)
     method, samples = TimingMethod.STOP_AND_GO, safe
-    if optimal is not None:
-        optimal = _within_limits(*optimal, vlim, alim)
-        if optimal[0][-1] <= safe[0][-1]:
-            method, samples = TimingMethod.TOPPRA, optimal
+    if optimal is not None and optimal[0][-1] <= safe[0][-1]:
+        method, samples = TimingMethod.TOPPRA, optimal
     trajectory = _full(robot, p, moving, samples)
     return TimingResult(status, method, trajectory, time.perf_counter() - t0, message)
 
@@ -165,15 +172,14 @@ def _full(robot: Robot, path: FloatArray, moving: npt.NDArray[np.intp], samples:
     """The trajectory over every joint: ``samples`` on the moving ones, the others constant."""
     times, pos, vel, acc = samples
     full = np.repeat(path[:1], times.shape[0], axis=0)
+    # the profiles stay within the limits (and the path's own waypoints): the clip
+    # only removes rounding, it must never flatten a motion the velocities still show
     full[:, moving] = np.clip(pos, robot.lower[moving], robot.upper[moving])
     full[-1, moving] = path[-1, moving]
     dvel, dacc = np.zeros_like(full), np.zeros_like(full)
     dvel[:, moving], dacc[:, moving] = vel, acc
     dvel[[0, -1]] = 0.0
     return Trajectory(times, full, dvel, dacc)
-
-
-Samples = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
 
 
 def _densify(path: FloatArray, spacing: float) -> FloatArray:
@@ -219,44 +225,56 @@ def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSet
     return times, pos, vel, acc
 
 
-def _stop_and_go(path: FloatArray, vlim: FloatArray, alim: FloatArray, dt: float) -> Samples:
-    """Rest at every waypoint; along each straight segment a trapezoid (or triangle) in the path parameter."""
-    times, pos, vel, acc = (
-        [np.zeros(1)],
-        [path[:1]],
-        [np.zeros((1, path.shape[1]))],
-        [np.zeros((1, path.shape[1]))],
-    )
-    t_end = 0.0
-    for a, b in itertools.pairwise(path):
-        d = b - a
-        moved = np.abs(d) > _SAME
-        v_max = float(np.min(vlim[moved] / np.abs(d[moved])))
-        a_max = float(np.min(alim[moved] / np.abs(d[moved])))
-        t_acc = min(v_max / a_max, math.sqrt(1.0 / a_max))
-        t_cruise = max(0.0, (1.0 - a_max * t_acc**2) / (a_max * t_acc))
-        total = 2.0 * t_acc + t_cruise
-        t = np.linspace(0.0, total, max(2, math.ceil(total / dt) + 1))[1:]
-        s, sd, sdd = _trapezoid(t, t_acc, t_cruise, a_max)
-        times.append(t_end + t)
-        pos.append(a + np.outer(s, d))
-        vel.append(np.outer(sd, d))
-        acc.append(np.outer(sdd, d))
-        t_end += total
+def _spline_inside(
+    path: FloatArray,
+    bounds: tuple[FloatArray, FloatArray],
+    vlim: FloatArray,
+    alim: FloatArray,
+    cfg: TimingSettings,
+    splits: int,
+) -> Samples | None:
+    """TOPP-RA along a spline through ``path`` (shape (m, n)) that stays within ``bounds``.
+
+    Where the spline passes a limit (by more than the path's own waypoints do),
+    the path is split at the waypoint nearest the worst excursion and each piece
+    is timed on its own, at rest where they meet; a piece that TOPP-RA cannot
+    time, or one ``splits`` levels down, goes stop-and-go. A straight segment
+    cannot leave the box of the limits, so the splitting ends.
+
+    Returns:
+        The samples, or ``None`` when TOPP-RA finds no parameterisation of
+        ``path`` or its spline leaves the limits and cannot be split.
+    """
+    timed = _toppra(path, vlim, alim, cfg)
+    if timed is None:
+        return None
+    timed = _within_limits(*timed, vlim, alim)
+    lower, upper = np.minimum(bounds[0], path.min(axis=0)), np.maximum(bounds[1], path.max(axis=0))
+    excess = np.maximum(lower - timed[1], timed[1] - upper)
+    if float(np.max(excess)) <= SAME:
+        return timed
+    if splits == 0 or path.shape[0] < 3:
+        return None
+    worst = timed[1][int(np.argmax(np.max(excess, axis=1)))]
+    k = 1 + int(np.argmin(np.linalg.norm(path[1:-1] - worst, axis=1)))
+    logger.debug("timing: the spline passes a joint limit by %.3g; split at waypoint %d", np.max(excess), k)
+    pieces = [
+        _spline_inside(piece, bounds, vlim, alim, cfg, splits - 1)
+        or stop_and_go(piece, vlim, alim, cfg.sample_dt)
+        for piece in (path[: k + 1], path[k:])
+    ]
+    return _chain(pieces)
+
+
+def _chain(pieces: list[Samples]) -> Samples:
+    """Play sampled pieces one after the other; each starts at rest where the previous one ends."""
+    times, pos, vel, acc = [pieces[0][0]], [pieces[0][1]], [pieces[0][2]], [pieces[0][3]]
+    for piece in pieces[1:]:
+        times.append(piece[0][1:] + times[-1][-1])
+        pos.append(piece[1][1:])
+        vel.append(piece[2][1:])
+        acc.append(piece[3][1:])
     return np.concatenate(times), np.vstack(pos), np.vstack(vel), np.vstack(acc)
-
-
-def _trapezoid(t: FloatArray, t_acc: float, t_cruise: float, a_max: float) -> tuple[FloatArray, ...]:
-    """Path parameter s(t) in [0, 1], its rate and its acceleration for a trapezoidal profile."""
-    total = 2.0 * t_acc + t_cruise
-    peak = a_max * t_acc
-    up, down = t < t_acc, t > t_acc + t_cruise
-    tau = total - t
-    s = np.where(up, 0.5 * a_max * t**2, 0.5 * a_max * t_acc**2 + peak * (t - t_acc))
-    s = np.where(down, 1.0 - 0.5 * a_max * tau**2, s)
-    sd = np.where(up, a_max * t, np.where(down, a_max * tau, peak))
-    sdd = np.where(up, a_max, np.where(down, -a_max, 0.0))
-    return np.clip(s, 0.0, 1.0), sd, sdd
 
 
 def _within_limits(

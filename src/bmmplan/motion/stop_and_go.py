@@ -1,0 +1,63 @@
+"""The stop-and-go profile: rest at every waypoint, a trapezoid along each straight segment.
+
+It follows the path's own segments exactly, so it stays wherever the path does
+(within the joint limits, clear of what the path was checked against); it is the
+fallback of :func:`bmmplan.motion.timing.time_parameterize` and its choice on a
+few long straight segments.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from bmmplan.geometry import FloatArray
+
+__all__ = ["SAME", "Samples", "stop_and_go"]
+
+SAME = 1e-9  # configurations closer than this [rad, m] are the same
+
+Samples = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+"""Sample times (k,) [s], positions, velocities and accelerations (k, n) of the moving joints."""
+
+
+def stop_and_go(path: FloatArray, vlim: FloatArray, alim: FloatArray, dt: float) -> Samples:
+    """Rest at every waypoint; along each straight segment a trapezoid (or triangle) in the path parameter."""
+    times, pos, vel, acc = (
+        [np.zeros(1)],
+        [path[:1]],
+        [np.zeros((1, path.shape[1]))],
+        [np.zeros((1, path.shape[1]))],
+    )
+    t_end = 0.0
+    for a, b in itertools.pairwise(path):
+        d = b - a
+        moved = np.abs(d) > SAME
+        v_max = float(np.min(vlim[moved] / np.abs(d[moved])))
+        a_max = float(np.min(alim[moved] / np.abs(d[moved])))
+        t_acc = min(v_max / a_max, math.sqrt(1.0 / a_max))
+        t_cruise = max(0.0, (1.0 - a_max * t_acc**2) / (a_max * t_acc))
+        total = 2.0 * t_acc + t_cruise
+        t = np.linspace(0.0, total, max(2, math.ceil(total / dt) + 1))[1:]
+        s, sd, sdd = _trapezoid(t, t_acc, t_cruise, a_max)
+        times.append(t_end + t)
+        pos.append(a + np.outer(s, d))
+        vel.append(np.outer(sd, d))
+        acc.append(np.outer(sdd, d))
+        t_end += total
+    return np.concatenate(times), np.vstack(pos), np.vstack(vel), np.vstack(acc)
+
+
+def _trapezoid(t: FloatArray, t_acc: float, t_cruise: float, a_max: float) -> tuple[FloatArray, ...]:
+    """Path parameter s(t) in [0, 1], its rate and its acceleration for a trapezoidal profile."""
+    total = 2.0 * t_acc + t_cruise
+    peak = a_max * t_acc
+    up, down = t < t_acc, t > t_acc + t_cruise
+    tau = total - t
+    s = np.where(up, 0.5 * a_max * t**2, 0.5 * a_max * t_acc**2 + peak * (t - t_acc))
+    s = np.where(down, 1.0 - 0.5 * a_max * tau**2, s)
+    sd = np.where(up, a_max * t, np.where(down, a_max * tau, peak))
+    sdd = np.where(up, a_max, np.where(down, -a_max, 0.0))
+    return np.clip(s, 0.0, 1.0), sd, sdd

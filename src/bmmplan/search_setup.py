@@ -102,7 +102,7 @@ def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -
     spatial = SpatialChecker(robot, problem, ik, arm_ik, maps, spatial_settings, rng, checkers)
     motion_settings = settings.motion
     if baseline and motion_settings.cache:
-        motion_settings = MotionSettings(motion_settings.p2p, motion_settings.timing, cache=False)
+        motion_settings = dataclasses.replace(motion_settings, cache=False)
     motion = WindowPlanner(
         robot, problem, spatial, checkers, motion_settings, rng, keyframes_while_planning=baseline
     )

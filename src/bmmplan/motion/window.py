@@ -24,6 +24,7 @@ from bmmplan.assignment.spatial import CheckerCache, SpatialChecker, holding_sta
 from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.transition import advance
 from bmmplan.geometry import FloatArray
+from bmmplan.motion.goals import GoalStatus, sample_goal
 from bmmplan.motion.p2p import P2PSettings, first_invalid_step, plan_p2p
 from bmmplan.motion.result import MotionResult, MotionStatus, Trajectory
 from bmmplan.motion.timing import TimingMethod, TimingSettings, time_parameterize
@@ -88,15 +89,19 @@ class MotionSettings:
     """Settings of the motion layer: its planners, timing and cache.
 
     ``verify_resolution`` [rad, m] is the step at which a timed spline is checked
-    for collision before it is accepted. ``goal_time_per_agent`` [s] is how long the
-    baseline's planner samples IK goals per moving agent before it gives up.
+    for collision before it is accepted. ``goal_draws_per_agent`` is how many IK
+    goals the baseline's planner draws per moving agent before it gives up (see
+    :mod:`bmmplan.motion.goals`; 5 take about 1 s per agent on a 2-core machine, what
+    its former wall-clock limit gave); ``goal_time_per_agent`` [s] is only a safety
+    net far above the budget's normal time.
     """
 
     p2p: P2PSettings = field(default_factory=_p2p_defaults)
     timing: TimingSettings = field(default_factory=TimingSettings)
     cache: bool = True
     verify_resolution: float = 0.02
-    goal_time_per_agent: float = 1.0
+    goal_draws_per_agent: int = 5
+    goal_time_per_agent: float = 10.0
 
 
 @dataclass
@@ -113,6 +118,8 @@ class MotionStats:
     keyframe_checks: int = 0
     keyframe_failed: int = 0
     keyframe_time_s: float = 0.0
+    keyframe_budget_stops: int = 0  # goal samplings that spent their budget of draws
+    keyframe_time_stops: int = 0  # goal samplings that the safety net or the deadline cut short
     windows_planned: int = 0
     windows_failed: int = 0
 
@@ -222,22 +229,23 @@ class WindowPlanner:
         if not self.keyframes_while_planning:
             assert node.keyframes is not None
             return node.keyframes
-        # Without a spatial layer the planner finds its own goals, as a planner
-        # towards an end-effector goal region does: it samples IK goals until one
-        # is free or its time limit (1 s per moving agent) runs out.
-        t0 = time.perf_counter()
-        limit = min(t0 + self.settings.goal_time_per_agent * len(node.agent_set.agents), self._deadline)
+        # Without a spatial layer the planner finds its own goals (motion/goals.py).
+        n_agents = len(node.agent_set.agents)
+        limit = min(time.perf_counter() + self.settings.goal_time_per_agent * n_agents, self._deadline)
         task = self.problem.network.task(node.task)
-        while True:
-            self.stats.keyframe_checks += 1
-            outcome = self.spatial.check(task, node.agent_set, state)
-            if outcome.keyframes is not None or time.perf_counter() >= limit:
-                break
-        self.stats.keyframe_time_s += time.perf_counter() - t0
-        if outcome.keyframes is None:
+        sampled = sample_goal(
+            self.spatial, task, node.agent_set, state, self.settings.goal_draws_per_agent, limit
+        )
+        self.stats.keyframe_checks += sampled.draws
+        self.stats.keyframe_time_s += sampled.time_s
+        if sampled.keyframes is None:
             self.stats.keyframe_failed += 1
-            return f"no goal found within the planner's time limit: {outcome.reason}"
-        return outcome.keyframes
+            if sampled.status is GoalStatus.BUDGET:
+                self.stats.keyframe_budget_stops += 1
+            else:
+                self.stats.keyframe_time_stops += 1
+            return sampled.message
+        return sampled.keyframes
 
     def _after(self, node: Node, kf: KeyFrames, state: WorldState) -> WorldState:
         if not self.keyframes_while_planning:

@@ -62,7 +62,10 @@ def test_baseline_and_oracle_also_solve(full: SearchResult, board: Problem, robo
     ).run()
     assert oracle.plan is not None and oracle.plan.assignment() == dict(wanted)
     _valid(oracle, board, robot, "oracle")
-    assert oracle.stats["branches"] == len(oracle.windows)
+    for tree in oracle.trees:  # only the given agent sets are ever tried
+        for node in tree.nodes[1:]:
+            assert node.agent_set is not None and node.task is not None
+            assert node.agent_set.name == dict(wanted)[node.task]
     baseline = TwoLayerSearch(board, robot, SearchSettings(mode=Mode.BASELINE, time_limit=120)).run()
     assert baseline.plan is not None
     _valid(baseline, board, robot, "baseline")

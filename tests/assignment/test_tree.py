@@ -44,7 +44,10 @@ def test_far_from_the_table_every_set_without_base_is_pruned_spatially(
     board: Problem, robot: Robot, parts: Components
 ) -> None:
     """The robot starts 2 m away: each arm-only child of the root is pruned by the spatial check."""
-    first, _ = _trees(board, robot, parts)
+    w1 = temporal_windows(board.network)[0]
+    first = AssignmentTree(board, robot, w1, parts.start, parts.spatial)
+    while first.next_branch().status is BranchStatus.FOUND:  # exhausted: every node was reached
+        pass
     for child in first.root.children:
         assert child.agent_set is not None
         if not child.agent_set.has_base:
@@ -108,3 +111,25 @@ def test_keyframes_reach_the_grasps(board: Problem, robot: Robot, parts: Compone
                 want = (pose * grasp.object_to_ee).to_se3()
                 got = robot.ee_pose(q, arm)
                 assert (got.translation - want.translation).__abs__().max() < 1e-4
+
+
+def test_spatial_checks_wait_until_the_search_reaches_a_node(
+    board: Problem, robot: Robot, parts: Components
+) -> None:
+    """Up to the first branch, only the nodes on the way and the siblings before them were checked."""
+    w1 = temporal_windows(board.network)[0]
+    tree = AssignmentTree(board, robot, w1, parts.start, parts.spatial)
+    res = tree.next_branch()
+    assert res.status is BranchStatus.FOUND and res.leaf is not None
+    on_branch = set(map(id, res.leaf.branch()))
+    for node in tree.nodes[1:]:
+        assert node.parent is not None
+        later = node.parent.children.index(node) > max(
+            (i for i, c in enumerate(node.parent.children) if id(c) in on_branch), default=-1
+        )
+        if later and node.status is NodeStatus.OPEN:
+            assert node.keyframes is None  # not reached: its check has not run
+    unchecked = [n for n in tree.nodes if n.status is NodeStatus.OPEN and n.keyframes is None]
+    assert unchecked, "siblings after the first feasible child wait unchecked"
+    for node in res.leaf.branch():
+        assert node.keyframes is not None

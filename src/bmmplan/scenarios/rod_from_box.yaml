@@ -38,10 +38,10 @@ objects:
     # along +x, its far end in the box, 0.25 m sticking out towards the robot
     pose: [2.25, 0.0, 0.786, 0, 1.5707963, 0]
     grasps:
-      # from above, fingers across the rod: near its near end (right arm only) ...
+      # from above, fingers across the rod: 2 cm from its near end (right arm only) ...
       - {name: near_end, pose: [0.0, 0.0, -0.43, 0, 1.5707963, 0], arm: right}
       - {name: near_end_flipped, pose: [0.0, 0.0, -0.43, 0, 1.5707963, 3.1415927], arm: right}
-      # ... and 0.15 m further along (left arm only)
+      # ... and 0.18 m further along (left arm only): room for both wrists side by side
       - {name: middle, pose: [0.0, 0.0, -0.25, 0, 1.5707963, 0], arm: left}
       - {name: middle_flipped, pose: [0.0, 0.0, -0.25, 0, 1.5707963, 3.1415927], arm: left}
 tasks:

@@ -1,10 +1,10 @@
 name: rod_from_box
 description: >-
-  Pull a long rod part-way out of a box with the right arm, take it with both
-  arms and pull it out completely, lift it, carry it to another table and put
-  it down (the paper's Task 2, 5 subtasks). The rod's exposed end can only be
-  taken by the right arm, the box's walls block every other way out, and the
-  second table is 2 m away: the carry needs both arms and the base.
+  Pull a long rod part-way out of a box with one arm and the base, take it with
+  both arms and pull it out completely, lift it, carry it to another table and
+  put it down (the paper's Task 2, 5 subtasks). Each arm has its own grasp on
+  the exposed part of the rod, the box's walls block every other way out, and
+  the second table is 2 m away: the carry needs both arms and the base.
 robot: bmm17
 start:
   base: [0.0, 0.0, 0.0]

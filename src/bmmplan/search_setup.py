@@ -94,10 +94,12 @@ def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -
     maps = {}
     seeder = None
     if settings.mode is not Mode.BASELINE and settings.spatial.use_capability_map:
-        from bmmplan.robot.base_placement import MapSeeds, MixedSeeds, RandomSeeds
+        from bmmplan.robot.base_placement import MapSeeds, MixedSeeds, RandomSeeds, inverse_map
         from bmmplan.robot.capability import CapabilityMap
 
         maps = {arm: CapabilityMap.load_or_build(robot, arm, settings.capability) for arm in ARMS}
+        for cap in maps.values():  # precomputation, like the maps: built here, not in the search
+            inverse_map(robot, cap)
         # base poses from the inverse maps, alternating with random ones
         seeder = MixedSeeds(RandomSeeds(robot, settings.ik.base_radius), MapSeeds(robot, maps, arm_ik))
     ik = NumericalIK(robot, settings.ik, seeder=seeder)

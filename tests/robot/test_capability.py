@@ -153,6 +153,24 @@ def test_cache_is_reused(robot: Robot, tmp_cache: Path) -> None:
     assert np.array_equal(first.score, second.score) and np.array_equal(first.reachable, second.reachable)
 
 
+def test_the_other_arm_shares_the_loaded_arrays(robot: Robot, tmp_cache: Path) -> None:
+    """One file read per process: the left arm's map shares the right's arrays and answers
+    as a map read on its own does; the same arm again is the same map."""
+    CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)  # built and cached
+    right = CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)
+    assert right.source == "cache"
+    assert CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE) is right
+    left = CapabilityMap.load_or_build(robot, Agent.LEFT, COARSE)
+    assert left.score is right.score and left.arm is Agent.LEFT
+    path = CapabilityMap.cache_path(robot, Agent.LEFT, COARSE)
+    alone = CapabilityMap.load(path, robot, Agent.LEFT, COARSE.threshold)
+    rng = np.random.default_rng(3)
+    q = robot.home
+    targets = [robot.ee_pose(robot.random_configuration(rng), Agent.LEFT) for _ in range(20)]
+    for a, b in zip(left.query_world(q, targets), alone.query_world(q, targets), strict=True):
+        assert np.array_equal(a, b)
+
+
 def test_cache_key_follows_the_arm_model_not_the_threshold(robot: Robot) -> None:
     """Both bmm17 arms (same chain and limits) share a key; the query threshold does not change it."""
     key = CapabilityMap.cache_key(robot, Agent.LEFT, COARSE)

@@ -37,6 +37,7 @@ import dataclasses
 import logging
 import math
 import time
+import weakref
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -107,8 +108,13 @@ class CapabilityMap:
         *,
         build_s: float = 0.0,
         source: str = "built",
+        like: CapabilityMap | None = None,
     ) -> None:
-        """Wrap built or loaded arrays (use :meth:`build` or :meth:`load_or_build`)."""
+        """Wrap built or loaded arrays (use :meth:`build` or :meth:`load_or_build`).
+
+        ``like``: a map of the other arm with the same arrays, whose derived
+        tables are shared rather than computed again.
+        """
         self.robot = robot
         self.arm = arm
         self.settings = settings
@@ -117,14 +123,19 @@ class CapabilityMap:
         self.bins = bins
         self.offset = wrist_offset(_chain(robot, arm))
         self.wrist_score = wrist_score
-        self.score = tip_scores(wrist_score, grid, bins, settings.roll_bins, self.offset)
+        shared = like is not None and like.wrist_score is wrist_score
+        self.score: np.ndarray = (
+            like.score
+            if shared and like
+            else tip_scores(wrist_score, grid, bins, settings.roll_bins, self.offset)
+        )
         self._least = min(255.0, max(1.0, 255.0 * settings.threshold))  # least reachable score
         self.reachable: np.ndarray = self.score >= self._least
         self.index: FloatArray = self.reachable.mean(axis=1)
         self._index = self.index.tolist()  # the fastest element access from Python
         self.build_s = build_s
         self.source = source
-        self._table = padded_table(wrist_score, grid)
+        self._table: np.ndarray = like._table if shared and like else padded_table(wrist_score, grid)
         self._corners = corner_offsets(grid)
         self._view = self._table.data  # a memoryview: the fastest element access from Python
         self._offset = tuple(float(v) for v in self.offset)
@@ -324,7 +335,15 @@ class CapabilityMap:
         path = CapabilityMap.cache_path(robot, arm, s)
         if path.is_file():
             try:
-                return CapabilityMap.load(path, robot, arm, s.threshold)
+                stamp = path.stat().st_mtime_ns
+                for (p, when, other, threshold), twin in list(_LOADED.items()):
+                    if p == path and when == stamp and threshold == s.threshold and twin.robot is robot:
+                        if other is arm:
+                            return twin  # maps are read-only: one per process is enough
+                        return CapabilityMap._twin(twin, arm)
+                cap = CapabilityMap.load(path, robot, arm, s.threshold)
+                _LOADED[(path, stamp, arm, s.threshold)] = cap
+                return cap
             except (OSError, ValueError, KeyError) as exc:
                 logger.warning("ignoring unreadable capability map %s: %s", path, exc)
         cap = CapabilityMap.build(robot, arm, s, progress)
@@ -333,6 +352,21 @@ class CapabilityMap:
         except OSError as exc:
             logger.warning("cannot cache the capability map at %s: %s", path, exc)
         return cap
+
+    @staticmethod
+    def _twin(other: CapabilityMap, arm: Agent) -> CapabilityMap:
+        """The map of ``arm`` from the same file as ``other``'s, sharing its arrays."""
+        return CapabilityMap(
+            other.robot,
+            arm,
+            other.settings,
+            other.grid,
+            other.bins,
+            other.wrist_score,
+            build_s=other.build_s,
+            source=other.source,
+            like=other,
+        )
 
     def save(self, path: Path) -> None:
         """Write the map to ``path`` (atomically: a temporary file, then a rename)."""
@@ -378,6 +412,13 @@ class CapabilityMap:
         return CapabilityMap(
             robot, arm, settings, grid, bins, wrist_score, build_s=meta["build_s"], source="cache"
         )
+
+
+# Maps read in this process, by file, its modification time, arm and threshold;
+# weak, so a map nobody uses any more is freed.
+_LOADED: weakref.WeakValueDictionary[tuple[Path, int, Agent, float], CapabilityMap] = (
+    weakref.WeakValueDictionary()
+)
 
 
 def _chain(robot: Robot, arm: Agent) -> ArmChain:

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
 import logging
+from typing import Any
 
 import numpy as np
 import pytest
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import Pose
+from bmmplan.motion import p2p
 from bmmplan.motion.p2p import P2PSettings, plan_p2p, planner_names
 from bmmplan.motion.result import MotionStatus, first_invalid_step, path_length
 from bmmplan.robot.agents import Agent
@@ -152,6 +155,32 @@ def test_path_is_free_when_densely_rechecked(robot: Robot, checker: CollisionChe
         )
         assert res.ok
         assert first_invalid_step(checker, res.path, FAST.verify_resolution / 4) is None
+
+
+def test_a_path_that_grazes_between_checks_is_planned_again_finer(
+    robot: Robot, checker: CollisionChecker, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """When the path found collides on the dense re-check, the search runs once more,
+    checking its segments four times finer, and that path is returned."""
+    real = p2p._solve
+    resolutions: list[float] = []
+
+    def first_grazes(*args: Any) -> tuple[MotionStatus, str, np.ndarray]:
+        cfg = args[5]
+        resolutions.append(cfg.resolution)
+        if len(resolutions) == 1:
+            return MotionStatus.COLLISION, "grazes", np.empty((0, robot.nq))
+        return real(*args)
+
+    monkeypatch.setattr(p2p, "_solve", first_grazes)
+    agents = robot.agent_set_by_name("left")
+    res = plan_p2p(robot, checker, robot.home, left_goal(robot), agents, FAST, np.random.default_rng(0))
+    assert res.ok and resolutions == [FAST.resolution, FAST.resolution * FAST.refine_factor]
+    assert first_invalid_step(checker, res.path, FAST.verify_resolution) is None
+    resolutions.clear()
+    once = dataclasses.replace(FAST, refine_factor=1.0)  # no finer search: the failure stands
+    res = plan_p2p(robot, checker, robot.home, left_goal(robot), agents, once, np.random.default_rng(0))
+    assert res.status is MotionStatus.COLLISION and len(resolutions) == 1
 
 
 def test_same_seed_gives_the_same_path(robot: Robot, checker: CollisionChecker) -> None:

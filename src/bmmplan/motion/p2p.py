@@ -24,6 +24,7 @@ OMPL's console output is routed to this module's logger for the duration of a ca
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import logging
 import os
 import tempfile
@@ -72,6 +73,10 @@ class P2PSettings:
             start and goal [m].
         try_direct: first check the straight segment from start to goal and
             return it when it is free.
+        refine_factor: when the path found collides at ``verify_resolution``
+            (a segment grazes an obstacle between two of its checks), the search
+            runs once more at ``resolution * refine_factor``, no finer than
+            ``verify_resolution``.
         seed: OMPL's seed when no generator is passed (positive).
     """
 
@@ -84,6 +89,7 @@ class P2PSettings:
     verify_resolution: float = 0.005
     base_margin: float = 1.0
     try_direct: bool = True
+    refine_factor: float = 0.25
     seed: int = 1
 
 
@@ -187,6 +193,15 @@ def plan_p2p(
         return finish(MotionStatus.SUCCESS, np.array([start, goal]), planner="direct")
     seed = int(rng.integers(1, 2**31 - 1)) if rng is not None else max(1, cfg.seed)
     status, message, path = _solve(robot, checker, start, goal, agents, cfg, seed)
+    fine = max(cfg.verify_resolution, cfg.resolution * cfg.refine_factor)
+    if status is MotionStatus.COLLISION and fine < cfg.resolution:
+        # a segment grazed an obstacle between two checks: plan again, checking
+        # segments as finely as the final check nearly, instead of failing the branch
+        logger.debug("p2p path collides between checks; planning again at resolution %.3g", fine)
+        n = len(agents.agents)
+        left = cfg.time_per_agent * n - (time.perf_counter() - t0)  # within the call's own limit
+        finer = dataclasses.replace(cfg, resolution=fine, time_per_agent=max(left, 1e-3) / n)
+        status, message, path = _solve(robot, checker, start, goal, agents, finer, seed + 1)
     return finish(status, path, message)
 
 
@@ -273,7 +288,8 @@ def _solve(
         setup = og.SimpleSetup(space)
         setup.setStateValidityChecker(_validity(checker, start.copy(), idx))
         si = setup.getSpaceInformation()
-        si.setStateValidityCheckingResolution(min(1.0, cfg.resolution / space.getMaximumExtent()))
+        # OMPL wants a fraction of the extent strictly between 0 and 1
+        si.setStateValidityCheckingResolution(min(0.99, cfg.resolution / space.getMaximumExtent()))
         setup.setStartAndGoalStates(_state(space, start[idx]), _state(space, goal[idx]))
         setup.setPlanner(_make_planner(cfg.planner, si))
         budget = 0 if cfg.planner in _THREADED else cfg.checks_per_agent * len(agents.agents)

@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
+from rich.markup import escape
 
 from bmmplan.errors import BmmplanError
 
@@ -157,7 +158,7 @@ def _summary(data: dict[str, Any], out: Path) -> None:
     if data["scenarios"]:
         table = Table(title="time to the first valid plan: median (min-max) over seeds")
         for col in ("scenario", "mode", "time [s]", "solved", "planner calls", "IK calls", "vs full"):
-            table.add_column(col, justify="left" if col in ("scenario", "mode") else "right")
+            table.add_column(escape(col), justify="left" if col in ("scenario", "mode") else "right")
         for name, modes in data["scenarios"].items():
             for m in (x for x in MODE_ORDER if x in modes):
                 s = modes[m]

@@ -9,6 +9,7 @@ import enum
 from typing import Annotated
 
 import typer
+from rich.markup import escape
 from rich.progress import BarColumn, Progress, TaskID, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
@@ -89,7 +90,7 @@ def info() -> None:
         "build [s]",
         "MB",
     ):
-        table.add_column(col)
+        table.add_column(escape(col))
     for path in files:
         try:
             meta = CapabilityMap.read_meta(path)

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.live import Live
+from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
@@ -51,13 +52,16 @@ def solve(
     ] = "attach_board",
     out: Annotated[Path, typer.Option("--out", help="Where the outputs go.")] = Path("bmmplan-out"),
     seed: Annotated[int, typer.Option("--seed", help="Seed of every random choice.")] = 0,
-    time_limit: Annotated[float, typer.Option("--time-limit", help="Overall limit t_max [s].")] = 60.0,
+    time_limit: Annotated[
+        float, typer.Option("--time-limit", help=escape("Overall limit t_max [s]."))
+    ] = 60.0,
     mode: Annotated[
         ModeChoice,
         typer.Option("--mode", help="full: the paper's method; baseline: no spatial checks, no caching."),
     ] = ModeChoice.full,
     improve: Annotated[
-        float, typer.Option("--improve", help="After the first plan, look for a faster one this long [s].")
+        float,
+        typer.Option("--improve", help=escape("After the first plan, look for a faster one this long [s].")),
     ] = 0.0,
     no_viz: Annotated[
         bool, typer.Option("--no-viz", help="Write solution.json and trajectory.csv only.")
@@ -143,7 +147,7 @@ def _report(result: SearchResult, paths: list[Path]) -> None:
     if result.plan is not None:
         table = Table(title=f"plan: execution time {result.plan.cost:.2f} s")
         for col in ("task", "agent set", "start [s]", "end [s]", "duration [s]"):
-            table.add_column(col, justify="left" if col in ("task", "agent set") else "right")
+            table.add_column(escape(col), justify="left" if col in ("task", "agent set") else "right")
         for r in result.plan.schedule:
             table.add_row(r.task, r.agents, f"{r.start:.2f}", f"{r.end:.2f}", f"{r.duration:.2f}")
         console.print(table)

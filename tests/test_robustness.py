@@ -6,6 +6,7 @@ import copy
 import csv
 import itertools
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -269,13 +270,16 @@ def _complete(path: Path) -> bool:
 
 def _killed_run(out: Path, after: float | None) -> None:
     """Start a solve, SIGKILL it ``after`` seconds in (None: as soon as a temporary file appears)."""
-    proc = subprocess.Popen([*CLI, "solve", "attach_board", "--out", str(out)], stdout=subprocess.DEVNULL)
+    # its own process group, killed whole: the replay's meshcat server goes with it
+    proc = subprocess.Popen(
+        [*CLI, "solve", "attach_board", "--out", str(out)], stdout=subprocess.DEVNULL, start_new_session=True
+    )
     t0 = time.perf_counter()
     while proc.poll() is None and time.perf_counter() - t0 < 60:
         if (after is not None and time.perf_counter() - t0 >= after) or (
             after is None and out.exists() and any(p.suffix == ".tmp" for p in out.iterdir())
         ):
-            proc.send_signal(signal.SIGKILL)
+            os.killpg(proc.pid, signal.SIGKILL)
             break
         time.sleep(0.005)
     proc.wait(timeout=30)

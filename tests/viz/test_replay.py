@@ -6,17 +6,19 @@ import base64
 import os
 import re
 import shutil
+import signal
 import subprocess
+import sys
+import time
 from pathlib import Path
 from typing import Any
 
-import meshcat
 import numpy as np
 import pytest
 import umsgpack
 from PIL import Image
 
-from bmmplan.viz import replay
+from bmmplan.viz import meshcat_server
 from bmmplan.viz.replay import ReplaySettings, replay_html
 from bmmplan.viz.shapes import path_name, robot_bodies
 
@@ -78,16 +80,51 @@ def test_replay_moves_the_held_object(solved: Solved, views: dict[str, Path]) ->
 
 def test_replay_closes_the_meshcat_server(solved: Solved, monkeypatch: pytest.MonkeyPatch) -> None:
     """After the page is built the meshcat server subprocess has exited."""
-    made: list[meshcat.Visualizer] = []
+    made: list[subprocess.Popen[bytes]] = []
+    real = subprocess.Popen
 
-    class Recording(meshcat.Visualizer):  # type: ignore[misc]
-        def __init__(self) -> None:
-            super().__init__()
-            made.append(self)
+    def recording(*args: Any, **kwargs: Any) -> subprocess.Popen[bytes]:
+        proc = real(*args, **kwargs)
+        made.append(proc)
+        return proc
 
-    monkeypatch.setattr(replay.meshcat, "Visualizer", Recording)
+    monkeypatch.setattr(meshcat_server.subprocess, "Popen", recording)
     replay_html(solved.data, solved.problem, solved.robot, ReplaySettings(fps=2.0, max_frames=20))
-    assert len(made) == 1 and made[0].window.server_proc.poll() is not None
+    assert len(made) == 1 and made[0].poll() is not None
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_a_killed_parent_takes_its_meshcat_server_along() -> None:
+    """SIGKILL on the process building a page (no cleanup runs) ends its server too."""
+    code = (
+        "import os, sys, time\n"
+        "from bmmplan.viz import meshcat_server\n"
+        "real = meshcat_server.subprocess.Popen\n"
+        "def tell(*a, **k):\n"
+        "    p = real(*a, **k); print(p.pid, flush=True); return p\n"
+        "meshcat_server.subprocess.Popen = tell\n"
+        "with meshcat_server.local_visualizer():\n"
+        "    print('ready', flush=True); time.sleep(60)\n"
+    )
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert parent.stdout is not None
+    server = int(parent.stdout.readline())
+    assert parent.stdout.readline().strip() == "ready"
+    os.kill(parent.pid, signal.SIGKILL)
+    parent.wait(timeout=10)
+    parent.stdout.close()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and _alive(server):
+        time.sleep(0.05)
+    assert not _alive(server)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as f:
+            return f.read().split()[2] != "Z"  # a zombie has ended
+    except FileNotFoundError:
+        return False
 
 
 def _chromium() -> str | None:

@@ -5,15 +5,13 @@ kinematics at every frame), the scene's obstacles and the objects, which move
 with the carrying gripper while held. meshcat's viewer script is inlined by
 ``Visualizer.static_html()``, so the page opens offline: it makes no network
 request. The meshcat server that builds the page is a local subprocess, closed
-before this module returns.
+before this module returns (see :mod:`bmmplan.viz.meshcat_server`).
 """
 
 from __future__ import annotations
 
-import contextlib
-import io
 import logging
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from html import escape
 from pathlib import Path
@@ -31,6 +29,7 @@ from bmmplan.problem.model import Problem
 from bmmplan.robot.robot import Robot
 from bmmplan.solution import atomic_write
 from bmmplan.viz.frames import configurations, frame_times, object_poses
+from bmmplan.viz.meshcat_server import local_visualizer
 from bmmplan.viz.shapes import Drawable, RobotBody, material, path_name, robot_bodies, shape_drawable
 
 logger = logging.getLogger(__name__)
@@ -91,7 +90,7 @@ def replay_html(
     objects = object_poses(data, problem, robot, frames.times, qs)
     tracks |= {f"objects/{path_name(n)}": p for n, p in objects.items()}
     centre, extent = _framing(tracks)
-    with _visualizer() as vis:
+    with local_visualizer() as vis:
         root = vis["bmmplan"]
         # the viewer orbits about the world origin: move the scene's centre there, the floor grid along
         root.set_transform(_translation(-centre[0], -centre[1], -centre[2]))
@@ -134,28 +133,6 @@ def write_replay(
         f.write(page)
     logger.info("wrote %s", path)
     return path
-
-
-@contextlib.contextmanager
-def _visualizer() -> Iterator[meshcat.Visualizer]:
-    """A meshcat Visualizer whose server subprocess is ended on the way out."""
-    try:
-        with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL
-            vis = meshcat.Visualizer()
-    except (RuntimeError, OSError) as exc:
-        raise BmmplanError(f"cannot start the local meshcat server to build replay.html: {exc}") from None
-    try:
-        yield vis
-    finally:
-        window = vis.window
-        window.zmq_socket.close(linger=0)
-        proc = window.server_proc
-        if proc is not None:
-            proc.kill()
-            proc.wait(timeout=10)
-            for pipe in (proc.stdout, proc.stderr):
-                if pipe is not None:
-                    pipe.close()
 
 
 def _draw_scene(root: meshcat.Visualizer, problem: Problem, bodies: list[RobotBody]) -> None:

@@ -33,11 +33,9 @@ is rebuilt on first use. Two arms of the same make share one file.
 
 from __future__ import annotations
 
-import dataclasses
 import logging
 import math
 import time
-import weakref
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -48,7 +46,7 @@ import pinocchio as pin
 from bmmplan.errors import RobotError
 from bmmplan.geometry import FloatArray
 from bmmplan.robot.agents import Agent
-from bmmplan.robot.capability_cache import FORMAT_VERSION, cache_dir, map_key, read_map, read_meta, write_map
+from bmmplan.robot.capability_cache import cache_dir, map_key, read_meta
 from bmmplan.robot.capability_grid import (
     CapabilitySettings,
     DirectionBins,
@@ -326,62 +324,21 @@ class CapabilityMap:
         settings: CapabilitySettings | None = None,
         progress: Callable[[float], None] | None = None,
     ) -> CapabilityMap:
-        """The cached map when its key matches, else a new build (then cached).
+        """The cached map when its key matches, else a new build (then cached); a file
+        is read once per process (see :func:`bmmplan.robot.capability_store.load_or_build`).
 
         Raises:
             RobotError: the arm cannot be mapped (see :meth:`build`).
         """
-        s = settings or CapabilitySettings()
-        path = CapabilityMap.cache_path(robot, arm, s)
-        if path.is_file():
-            try:
-                stamp = path.stat().st_mtime_ns
-                for (p, when, other, threshold), twin in list(_LOADED.items()):
-                    if p == path and when == stamp and threshold == s.threshold and twin.robot is robot:
-                        if other is arm:
-                            return twin  # maps are read-only: one per process is enough
-                        return CapabilityMap._twin(twin, arm)
-                cap = CapabilityMap.load(path, robot, arm, s.threshold)
-                _LOADED[(path, stamp, arm, s.threshold)] = cap
-                return cap
-            except (OSError, ValueError, KeyError) as exc:
-                logger.warning("ignoring unreadable capability map %s: %s", path, exc)
-        cap = CapabilityMap.build(robot, arm, s, progress)
-        try:
-            cap.save(path)
-        except OSError as exc:
-            logger.warning("cannot cache the capability map at %s: %s", path, exc)
-        return cap
+        from bmmplan.robot import capability_store
 
-    @staticmethod
-    def _twin(other: CapabilityMap, arm: Agent) -> CapabilityMap:
-        """The map of ``arm`` from the same file as ``other``'s, sharing its arrays."""
-        return CapabilityMap(
-            other.robot,
-            arm,
-            other.settings,
-            other.grid,
-            other.bins,
-            other.wrist_score,
-            build_s=other.build_s,
-            source=other.source,
-            like=other,
-        )
+        return capability_store.load_or_build(robot, arm, settings, progress)
 
     def save(self, path: Path) -> None:
         """Write the map to ``path`` (atomically: a temporary file, then a rename)."""
-        meta = {
-            "key": CapabilityMap.cache_key(self.robot, self.arm, self.settings),
-            "robot": self.robot.name,
-            "model_hash": self.model_hash,
-            "arm": self.arm.value,
-            "settings": dataclasses.asdict(self.settings),
-            "build_s": self.build_s,
-            "axis": self.bins.axis.tolist(),
-            "origin": self.grid.origin.tolist(),
-            "shape": list(self.grid.shape),
-        }
-        write_map(path, meta, self.wrist_score)
+        from bmmplan.robot import capability_store
+
+        capability_store.save(self, path)
 
     @staticmethod
     def read_meta(path: Path) -> dict[str, Any]:
@@ -398,27 +355,9 @@ class CapabilityMap:
             ValueError: the file was built for another chain, other settings or another format.
             KeyError: the file lacks an entry (an older format).
         """
-        meta, wrist_score = read_map(path)
-        if meta["format"] != FORMAT_VERSION:
-            raise ValueError(
-                f"the map {path} has format {meta['format']}; this version reads {FORMAT_VERSION}"
-            )
-        settings = CapabilitySettings(**{**meta["settings"], "threshold": threshold})
-        if meta["key"] != CapabilityMap.cache_key(robot, arm, settings):
-            raise ValueError(f"the map {path} (key {meta['key']}) is for another arm model")
-        bins = DirectionBins(settings.directions, np.array(meta["axis"]))
-        shape = meta["shape"]
-        grid = Grid(np.array(meta["origin"]), settings.voxel, (shape[0], shape[1], shape[2]))
-        return CapabilityMap(
-            robot, arm, settings, grid, bins, wrist_score, build_s=meta["build_s"], source="cache"
-        )
+        from bmmplan.robot import capability_store
 
-
-# Maps read in this process, by file, its modification time, arm and threshold;
-# weak, so a map nobody uses any more is freed.
-_LOADED: weakref.WeakValueDictionary[tuple[Path, int, Agent, float], CapabilityMap] = (
-    weakref.WeakValueDictionary()
-)
+        return capability_store.load(path, robot, arm, threshold)
 
 
 def _chain(robot: Robot, arm: Agent) -> ArmChain:

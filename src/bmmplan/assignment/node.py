@@ -14,7 +14,7 @@ from bmmplan.robot.agents import Agent, AgentSet
 class NodeStatus(enum.Enum):
     """Where a node stands in the search."""
 
-    OPEN = "open"  # generated, waiting in the queue
+    OPEN = "open"  # generated, waiting in the queue; its spatial check runs when it is reached
     EXPANDED = "expanded"  # its children were generated
     PRUNED = "pruned"  # a rule or the spatial check removed it
     LEAF = "leaf"  # it completes a branch of its window

@@ -99,7 +99,7 @@ def _legend() -> str:
     items = [
         ("root", "virtual root"),
         ("expanded", "expanded"),
-        ("open", "generated, never expanded"),
+        ("open", "generated, not reached (spatial check not run)"),
         ("pruned", "pruned \u2717 rule"),
         ("failed", "branch failed (motion, or nothing after it)"),
         ("leaf", "complete branch \u2713"),

@@ -61,8 +61,8 @@ def work_table(data: dict[str, Any]) -> str:
     """Planner calls, IK calls, plan execution time and set-up per scenario and mode (medians)."""
     lines = [
         "| scenario | mode | planner calls | failed p2p | IK calls | window branches | windows planned (failed) "
-        "| plan execution [s] | set-up [s] | validation [s] | invalid plans |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| restarts (most) | plan execution [s] | set-up [s] | validation [s] | invalid plans |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for name, modes in data["scenarios"].items():
         for m in (x for x in MODE_ORDER if x in modes):
@@ -72,7 +72,7 @@ def work_table(data: dict[str, Any]) -> str:
                 f"| {name} | {m} | {calls} | {_num(s['p2p_failed_median'], '.0f')} "
                 f"| {_num(s['ik_calls_median'], '.0f')} | {_num(s.get('branches_median'), '.0f')} "
                 f"| {_num(s.get('windows_planned_median'), '.0f')} ({_num(s.get('windows_failed_median'), '.0f')}) "
-                f"| {_num(s['cost_s_median'])} "
+                f"| {_num(s.get('restarts_max'), '.0f')} | {_num(s['cost_s_median'])} "
                 f"| {_num(s['setup_s_median'])} | {_num(s['validation_s_median'])} | {s['invalid']} |"
             )
     return "\n".join(lines)

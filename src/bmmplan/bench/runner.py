@@ -175,6 +175,7 @@ COUNT_KEYS = (
     "cache_hits",
     "windows_planned",
     "windows_failed",
+    "restarts",
 )
 
 

@@ -66,6 +66,7 @@ def mode_summary(runs: Sequence[RunRecord]) -> dict[str, Any]:
         "windows_planned_median": _median([r.counts.get("windows_planned", 0) for r in runs]),
         "windows_failed_median": _median([r.counts.get("windows_failed", 0) for r in runs]),
         "branches_median": _median([r.counts.get("branches", 0) for r in runs]),
+        "restarts_max": max((r.counts.get("restarts", 0) for r in runs), default=None),
         "cost_s_median": _median([r.cost_s for r in solved if r.cost_s is not None]),
         "validation_s_median": _median([r.validation_s for r in solved]),
     }

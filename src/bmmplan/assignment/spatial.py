@@ -14,6 +14,7 @@ import dataclasses
 import hashlib
 import logging
 import time
+import weakref
 from collections import Counter
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -106,32 +107,52 @@ class SpatialStats:
 
 
 class CheckerCache:
-    """Collision checkers by scene and attachments (building one costs ~1 ms)."""
+    """Collision checkers by scene and attachments, the ``capacity`` most recently used.
 
-    def __init__(self, robot: Robot, padding: float = 0.0) -> None:
+    Building a checker costs 5-20 ms, but each holds its pinocchio geometry data,
+    about 5.7 kB per body pair and two copies (8 MiB per checker at 25 obstacles),
+    and almost every window adds world states of its own: unbounded, the cache
+    held 112 checkers, most of the memory, after a 32-task network. The search
+    uses a checker again mostly within the next few distinct ones (the spatial
+    check's retries, the motion layer planning the window just built); the rest
+    come a window's search later, and a rebuilt checker gives the same answers.
+    """
+
+    def __init__(self, robot: Robot, padding: float = 0.0, capacity: int = 16) -> None:
+        """A cache for ``robot`` whose checkers keep ``padding`` [m], holding at most ``capacity``."""
         self.robot = robot
         self.padding = padding
-        self._cache: dict[str, CollisionChecker] = {}
-
-        self._keys: dict[int, str] = {}
+        self.capacity = capacity
+        self._cache: dict[str, CollisionChecker] = {}  # least recently used first
+        # keys of every live checker this cache built, evicted ones still in use too
+        self._keys: weakref.WeakKeyDictionary[CollisionChecker, str] = weakref.WeakKeyDictionary()
+        self.built = 0
 
     def get(
         self, scene: Scene, attachments: tuple[Attachment, ...], self_padding: float = 0.0
     ) -> CollisionChecker:
         """The checker for this scene and these held objects (and this margin between the robot's links)."""
         key = hashlib.sha1(repr((scene, attachments, self_padding)).encode()).hexdigest()
-        checker = self._cache.get(key)
+        checker = self._cache.pop(key, None)
         if checker is None:
             checker = CollisionChecker(
                 self.robot, scene, attachments, padding=self.padding, self_padding=self_padding
             )
-            self._cache[key] = checker
-            self._keys[id(checker)] = key
+            self._keys[checker] = key
+            self.built += 1
+            if self._cache and len(self._cache) >= self.capacity:
+                del self._cache[next(iter(self._cache))]
+        self._cache[key] = checker
         return checker
+
+    @property
+    def size(self) -> int:
+        """Checkers held now (not ``__len__``: an empty cache must not be falsy)."""
+        return len(self._cache)
 
     def key(self, checker: CollisionChecker) -> str:
         """The cache key of a checker this cache built (its scene and attachments)."""
-        return self._keys[id(checker)]
+        return self._keys[checker]
 
 
 class SpatialChecker:

@@ -288,14 +288,19 @@ class CollisionResidual:
     """
 
     def __init__(self, robot: Robot, checker: CollisionChecker, settings: IKSettings) -> None:
-        """Cost for ``checker``'s pairs; a private copy of its geometry data is used."""
+        """Cost for ``checker``'s pairs, computed in the checker's own geometry data.
+
+        Every user of that data (this term, the checker's exact checks) updates the
+        placements before reading it, so sharing it is safe; a private copy cost
+        a few MiB and milliseconds per IK request on a large scene.
+        """
         self.robot = robot
         self.checker = checker
         self.weight = settings.collision_weight
         self.padding = checker.padding
         self.activation = checker.padding + settings.collision_activation
         self._geometry = checker.geometry
-        self._geometry_data = pin.GeometryData(checker.geometry)
+        self._geometry_data = checker.geometry_data
         self._joint = [g.parentJoint for g in checker.geometry.geometryObjects]
 
     def evaluate(self, q: FloatArray, idx: np.ndarray, data: pin.Data) -> tuple[FloatArray, FloatArray, bool]:

@@ -27,6 +27,7 @@ from bmmplan.geometry import FloatArray
 from bmmplan.motion.goals import GoalStatus, sample_goal
 from bmmplan.motion.p2p import P2PSettings, first_invalid_step, plan_p2p
 from bmmplan.motion.result import MotionResult, MotionStatus, Trajectory
+from bmmplan.motion.retreat import lifted
 from bmmplan.motion.timing import TimingMethod, TimingSettings, time_parameterize
 from bmmplan.problem.model import Problem
 from bmmplan.robot.agents import AgentSet
@@ -93,7 +94,10 @@ class MotionSettings:
     goals the baseline's planner draws per moving agent before it gives up (see
     :mod:`bmmplan.motion.goals`; 5 take about 1 s per agent on a 2-core machine, what
     its former wall-clock limit gave); ``goal_time_per_agent`` [s] is only a safety
-    net far above the budget's normal time.
+    net far above the budget's normal time. A point-to-point call that spends its
+    budget without a path tries once more, with ``retreat_share`` of that budget,
+    between its ends with the grippers lifted ``retreat_lift`` [m] (0: never),
+    joined to the ends by straight, checked segments.
     """
 
     p2p: P2PSettings = field(default_factory=_p2p_defaults)
@@ -102,6 +106,8 @@ class MotionSettings:
     verify_resolution: float = 0.02
     goal_draws_per_agent: int = 5
     goal_time_per_agent: float = 10.0
+    retreat_lift: float = 0.1
+    retreat_share: float = 0.5
 
 
 @dataclass
@@ -122,6 +128,7 @@ class MotionStats:
     keyframe_time_stops: int = 0  # goal samplings that the safety net or the deadline cut short
     windows_planned: int = 0
     windows_failed: int = 0
+    p2p_retreats: int = 0  # p2p calls solved between lifted ends
 
 
 class WindowPlanner:
@@ -278,7 +285,7 @@ class WindowPlanner:
             n_agents = len(agents.agents)
             if left < p2p.time_per_agent * n_agents:  # never run past the search's time limit
                 p2p = dataclasses.replace(p2p, time_per_agent=max(left, 1e-3) / n_agents)
-            result = plan_p2p(self.robot, checker, q_start, q_goal, agents, p2p, np.random.default_rng(seed))
+            result = self._plan_p2p(checker, q_start, q_goal, agents, p2p, seed)
             self.stats.p2p_time_s += time.perf_counter() - t0
             self.stats.p2p_calls += 1
             if not result.ok:
@@ -290,6 +297,56 @@ class WindowPlanner:
         if not result.ok:
             return f"{kind.value} of {node.task} with {agents.name}: {result.status.value} {result.message}".strip()
         return self._timed(node, result.path, state, kind, result.planner, checker, agents)
+
+    def _plan_p2p(
+        self,
+        checker: CollisionChecker,
+        q_start: FloatArray,
+        q_goal: FloatArray,
+        agents: AgentSet,
+        p2p: P2PSettings,
+        seed: int,
+    ) -> MotionResult:
+        """Point to point; when the budget is spent without a path, a second try
+        between the ends with the grippers lifted (see :mod:`bmmplan.motion.retreat`),
+        with ``retreat_share`` of the budget, within the search's deadline."""
+        cfg = self.settings
+        result = plan_p2p(self.robot, checker, q_start, q_goal, agents, p2p, np.random.default_rng(seed))
+        left = self._deadline - time.perf_counter()
+        if result.status is not MotionStatus.TIMEOUT or cfg.retreat_lift <= 0.0 or not agents.arms:
+            return result
+        n = len(agents.agents)
+        limit = min(p2p.time_per_agent * cfg.retreat_share, left / n)
+        if limit <= 0.0:
+            return result
+        ends = [
+            lifted(
+                self.robot, self.spatial.numeric, checker, q, agents, cfg.retreat_lift, p2p.verify_resolution
+            )
+            for q in (q_start, q_goal)
+        ]
+        if ends[0] is None and ends[1] is None:
+            return result
+        up_start = q_start if ends[0] is None else ends[0]
+        up_goal = q_goal if ends[1] is None else ends[1]
+        second = dataclasses.replace(
+            p2p, checks_per_agent=int(p2p.checks_per_agent * cfg.retreat_share), time_per_agent=limit
+        )
+        middle = plan_p2p(
+            self.robot, checker, up_start, up_goal, agents, second, np.random.default_rng(seed + 1)
+        )
+        if not middle.ok:
+            return dataclasses.replace(middle, time_s=result.time_s + middle.time_s)
+        self.stats.p2p_retreats += 1
+        path = np.vstack([q_start, middle.path, q_goal])
+        path = path[np.r_[True, np.any(np.abs(np.diff(path, axis=0)) > 0.0, axis=1)]]  # no repeated points
+        return dataclasses.replace(
+            middle,
+            path=path,
+            time_s=result.time_s + middle.time_s,
+            collision_checks=result.collision_checks + middle.collision_checks,
+            planner=f"{middle.planner} via lifted ends",
+        )
 
     def _timed(
         self,

@@ -130,3 +130,24 @@ def test_allowed_link_obstacle_contact(robot: Robot) -> None:
     for link in robot.gripper_links[Agent.LEFT]:
         scene = scene.allowing(link, "part")
     assert CollisionChecker(robot, scene).is_valid(robot.home)
+
+
+def test_self_padding_keeps_different_agents_apart_only(robot: Robot) -> None:
+    """With a 5 mm self padding, configurations where two agents' links come within 5 mm are
+    refused and named; every one accepted is accepted without it too; the rest agree."""
+    plain = CollisionChecker(robot)
+    strict = CollisionChecker(robot, self_padding=0.005)
+    rng = np.random.default_rng(11)
+    refused = 0
+    for _ in range(1500):
+        q = robot.random_configuration(rng)
+        a, b = plain.is_valid(q), strict.is_valid(q)
+        assert a or not b  # stricter, never looser
+        if a and not b:
+            refused += 1
+            pairs = strict.colliding_pairs(q)
+            assert pairs
+            for first, second in pairs:
+                assert first.split("_")[0] != second.split("_")[0] or "link_0" in first + second
+            assert plain.clearance(q).distance < 0.005 + 1e-9
+    assert refused > 0

@@ -97,7 +97,10 @@ class MotionSettings:
     net far above the budget's normal time. A point-to-point call that spends its
     budget without a path tries once more, with ``retreat_share`` of that budget,
     between its ends with the grippers lifted ``retreat_lift`` [m] (0: never),
-    joined to the ends by straight, checked segments.
+    joined to the ends by straight, checked segments, with ``retreat_planner``
+    (KPIECE1: where RRTConnect ran out, on a 32-task wall it found the path
+    RRTConnect took 80,000 more checks for; as the first planner it costs about
+    four times RRTConnect's checks).
     """
 
     p2p: P2PSettings = field(default_factory=_p2p_defaults)
@@ -108,6 +111,7 @@ class MotionSettings:
     goal_time_per_agent: float = 10.0
     retreat_lift: float = 0.1
     retreat_share: float = 0.5
+    retreat_planner: str = "KPIECE1"
 
 
 @dataclass
@@ -330,7 +334,10 @@ class WindowPlanner:
         up_start = q_start if ends[0] is None else ends[0]
         up_goal = q_goal if ends[1] is None else ends[1]
         second = dataclasses.replace(
-            p2p, checks_per_agent=int(p2p.checks_per_agent * cfg.retreat_share), time_per_agent=limit
+            p2p,
+            planner=cfg.retreat_planner or p2p.planner,
+            checks_per_agent=int(p2p.checks_per_agent * cfg.retreat_share),
+            time_per_agent=limit,
         )
         middle = plan_p2p(
             self.robot, checker, up_start, up_goal, agents, second, np.random.default_rng(seed + 1)

@@ -93,16 +93,31 @@ class CollisionChecker:
         self._add_pairs()
         self.geometry_data = pin.GeometryData(gm)
         self._broad_data = pin.GeometryData(gm)
-        agent_of = self._agents_of_robot_bodies()
         for data in (self.geometry_data, self._broad_data):
-            for req, pair in zip(data.collisionRequests, gm.collisionPairs, strict=True):
-                a, b = agent_of.get(pair.first), agent_of.get(pair.second)
-                req.security_margin = self.self_padding if a and b and a != b else padding
+            for req in data.collisionRequests:
+                req.security_margin = padding
         # The AABB-tree broad phase skips far pairs before coal's narrow phase:
         # 2-3x faster than testing all pairs, with the same verdicts.
         self._broad = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(model, gm, self._broad_data)
         self._data = model.createData()
+        self._gap: tuple[pin.GeometryModel, pin.GeometryData] | None = None
+        if self.self_padding > padding:
+            self._gap = self._gap_pairs()
         self.checks = 0
+
+    def _gap_pairs(self) -> tuple[pin.GeometryModel, pin.GeometryData]:
+        """The robot's own pairs between links of different agents, with ``self_padding``
+        as their margin: checked apart, after the broad phase's exact verdict."""
+        agent_of = self._agents_of_robot_bodies()
+        gap = robot_geometry(self.robot).copy()
+        for pair in self.geometry.collisionPairs:
+            a, b = agent_of.get(pair.first), agent_of.get(pair.second)
+            if a is not None and b is not None and a != b:
+                gap.addCollisionPair(pin.CollisionPair(pair.first, pair.second))
+        data = pin.GeometryData(gap)
+        for req in data.collisionRequests:
+            req.security_margin = self.self_padding
+        return gap, data
 
     def _agents_of_robot_bodies(self) -> dict[int, Agent]:
         """The agent that moves each robot geometry, by geometry index."""
@@ -154,11 +169,15 @@ class CollisionChecker:
         """True when ``q`` has no self, world or attached-object collision."""
         self.checks += 1
         qa = np.asarray(q, dtype=float)
-        if self.self_padding > 0.0:
-            return not pin.computeCollisions(
+        if self.padding > 0.0:
+            hit = pin.computeCollisions(
                 self.robot.model, self._data, self.geometry, self.geometry_data, qa, True
             )
-        return not pin.computeCollisions(self.robot.model, self._data, self._broad, qa, True)
+        else:
+            hit = pin.computeCollisions(self.robot.model, self._data, self._broad, qa, True)
+        if hit or self._gap is None:
+            return not hit
+        return not pin.computeCollisions(self.robot.model, self._data, *self._gap, qa, True)
 
     def are_valid(self, qs: FloatArray) -> np.ndarray:
         """:meth:`is_valid` over many configurations, shape (n, nq) -> (n,) bools."""
@@ -174,6 +193,14 @@ class CollisionChecker:
             if res.isCollision():
                 p = self.geometry.collisionPairs[k]
                 out.append((self._body[p.first], self._body[p.second]))
+        if self._gap is not None:
+            gap, data = self._gap
+            pin.computeCollisions(self.robot.model, self._data, gap, data, np.asarray(q, dtype=float), False)
+            for k, res in enumerate(data.collisionResults):
+                p = gap.collisionPairs[k]
+                pair = (self._body[p.first], self._body[p.second])
+                if res.isCollision() and pair not in out:
+                    out.append(pair)
         return out
 
     def clearance(self, q: FloatArray) -> Clearance:

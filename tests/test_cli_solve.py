@@ -49,7 +49,10 @@ def test_infeasible_problem_exits_1_with_reasons(tmp_path: Path) -> None:
     assert out.exit_code == 1, out.output
     assert "no plan" in out.output and "pick_tool" in out.output
     assert "Traceback" not in out.output
-    assert json.loads((tmp_path / "out" / "solution.json").read_text())["status"] in ("infeasible", "timeout")
+    data = json.loads((tmp_path / "out" / "solution.json").read_text())
+    assert data["status"] in ("infeasible", "timeout")
+    # numerical IK is sampled: the search tried again with fresh samples before giving up
+    assert data["report"]["restarts"] == 4 and "searched 5 times" in out.output
 
 
 def test_bad_input_exits_2_with_one_message(tmp_path: Path) -> None:

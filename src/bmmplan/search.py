@@ -148,7 +148,11 @@ class TwoLayerSearch:
         if best is not None:
             status = SearchStatus.SOLVED
         elapsed = time.perf_counter() - t0
-        report = None if best is not None else infeasibility_report(parts.trees_built, self._last_failure)
+        report = (
+            None
+            if best is not None
+            else infeasibility_report(parts.trees_built, self._last_failure, self.restarts)
+        )
         return SearchResult(
             status,
             best,

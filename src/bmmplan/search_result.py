@@ -50,10 +50,13 @@ class InfeasibilityReport:
 
     tasks: dict[str, dict[str, str]]
     last_motion_failure: str
+    restarts: int = 0
 
     def lines(self) -> list[str]:
         """One line per task and agent set, for a person to read."""
         out = []
+        if self.restarts:
+            out.append(f"searched {self.restarts + 1} times, with fresh IK samples each time")
         for task, sets in self.tasks.items():
             for agents, why in sets.items():
                 out.append(f"{task} with {agents}: {why}")
@@ -94,7 +97,9 @@ class SearchResult:
         return self.plan is not None
 
 
-def infeasibility_report(trees: list[AssignmentTree], last_motion_failure: str) -> InfeasibilityReport:
+def infeasibility_report(
+    trees: list[AssignmentTree], last_motion_failure: str, restarts: int = 0
+) -> InfeasibilityReport:
     """Collect every pruned or failed node's reason, first seen per task and agent set."""
     tasks: dict[str, dict[str, str]] = defaultdict(dict)
     for tree in trees:
@@ -102,7 +107,7 @@ def infeasibility_report(trees: list[AssignmentTree], last_motion_failure: str) 
             failed = node.status in (NodeStatus.PRUNED, NodeStatus.FAILED)
             if failed and node.task and node.agent_set and node.reason is not None:
                 tasks[node.task].setdefault(node.agent_set.name, str(node.reason))
-    return InfeasibilityReport(dict(tasks), last_motion_failure)
+    return InfeasibilityReport(dict(tasks), last_motion_failure, restarts)
 
 
 def collect_stats(parts: Components, elapsed: float) -> dict[str, Any]:

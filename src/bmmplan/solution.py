@@ -128,6 +128,7 @@ def solution_dict(
         out["report"] = {
             "tasks": result.report.tasks,
             "last_motion_failure": result.report.last_motion_failure,
+            "restarts": result.report.restarts,
         }
     if plan is None:
         return out

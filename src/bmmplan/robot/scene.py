@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -64,16 +65,24 @@ class Mesh:
     scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
     def to_coal(self) -> coal.CollisionGeometry:
-        if not Path(self.path).is_file():
+        """The mesh's coal geometry, read once per file version and scale (every
+        collision checker of a scene shares it: queries only read it)."""
+        path = Path(self.path)
+        if not path.is_file():
             raise BmmplanError(f"mesh file not found: {self.path}")
-        loader = coal.MeshLoader()
-        return loader.load(self.path, np.array(self.scale, dtype=float))
+        return _load_mesh(str(path), self.scale, path.stat().st_mtime_ns)
 
     @property
     def bounding_radius(self) -> float:
         geom = self.to_coal()
         geom.computeLocalAABB()
         return float(geom.aabb_radius)
+
+
+@functools.lru_cache(maxsize=64)
+def _load_mesh(path: str, scale: tuple[float, float, float], mtime_ns: int) -> coal.CollisionGeometry:
+    """A mesh file as a coal BVH (``mtime_ns`` keys the file's version)."""
+    return coal.MeshLoader().load(path, np.array(scale, dtype=float))
 
 
 Shape = Box | Cylinder | Sphere | Mesh

@@ -128,16 +128,32 @@ class CheckerCache:
         self._keys: weakref.WeakKeyDictionary[CollisionChecker, str] = weakref.WeakKeyDictionary()
         self.built = 0
 
-    def get(
-        self, scene: Scene, attachments: tuple[Attachment, ...], self_padding: float = 0.0
-    ) -> CollisionChecker:
-        """The checker for this scene and these held objects (and this margin between the robot's links)."""
-        key = hashlib.sha1(repr((scene, attachments, self_padding)).encode()).hexdigest()
+    def get(self, scene: Scene, attachments: tuple[Attachment, ...]) -> CollisionChecker:
+        """The checker for this scene and these held objects."""
+        key = hashlib.sha1(repr((scene, attachments)).encode()).hexdigest()
+        return self._lookup(
+            key, lambda: CollisionChecker(self.robot, scene, attachments, padding=self.padding)
+        )
+
+    def strict(self, checker: CollisionChecker, self_padding: float) -> CollisionChecker:
+        """``checker``'s scene and held objects, with ``self_padding`` [m] between different
+        agents' links (keyed by ``checker``'s key: the scene is not hashed again)."""
+        key = f"{self.key(checker)}|self {self_padding!r}"
+        return self._lookup(
+            key,
+            lambda: CollisionChecker(
+                self.robot,
+                checker.scene,
+                checker.attachments,
+                padding=self.padding,
+                self_padding=self_padding,
+            ),
+        )
+
+    def _lookup(self, key: str, build: Callable[[], CollisionChecker]) -> CollisionChecker:
         checker = self._cache.pop(key, None)
         if checker is None:
-            checker = CollisionChecker(
-                self.robot, scene, attachments, padding=self.padding, self_padding=self_padding
-            )
+            checker = build()
             self._keys[checker] = key
             self.built += 1
             if self._cache and len(self._cache) >= self.capacity:
@@ -552,9 +568,7 @@ class SpatialChecker:
     ) -> FloatArray | PruneReason:
         """A collision-free configuration reaching every target, or why there is none."""
         if self.settings.goal_self_clearance > 0.0:
-            checker = self.checkers.get(
-                checker.scene, checker.attachments, self_padding=self.settings.goal_self_clearance
-            )
+            checker = self.checkers.strict(checker, self.settings.goal_self_clearance)
         se3 = {a: t.to_se3() if isinstance(t, Pose) else t for a, t in targets.items()}
         arms = [a for a in se3 if a in agent_set.agents]
         closed_form = self.settings.closed_form and not agent_set.has_base and len(agent_set.arms) == 1

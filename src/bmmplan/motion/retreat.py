@@ -11,14 +11,12 @@ as any planned path.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-
 import numpy as np
 import pinocchio as pin
 
 from bmmplan.geometry import FloatArray
 from bmmplan.motion.result import first_invalid_step
-from bmmplan.robot.agents import Agent, AgentSet
+from bmmplan.robot.agents import AgentSet
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import NumericalIK
 from bmmplan.robot.robot import Robot
@@ -39,9 +37,8 @@ def lifted(
     the set has no arm, the solve does not converge, the result leaves the limits,
     or the straight segment from ``q`` to it is not free at ``resolution``.
     """
-    arms: Iterable[Agent] = agents.arms
     targets = {}
-    for arm in arms:
+    for arm in agents.arms:
         pose = robot.ee_pose(q, arm)
         targets[arm] = pin.SE3(pose.rotation, pose.translation + np.array([0.0, 0.0, lift]))
     if not targets:

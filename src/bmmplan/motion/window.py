@@ -316,11 +316,10 @@ class WindowPlanner:
         with ``retreat_share`` of the budget, within the search's deadline."""
         cfg = self.settings
         result = plan_p2p(self.robot, checker, q_start, q_goal, agents, p2p, np.random.default_rng(seed))
-        left = self._deadline - time.perf_counter()
         if result.status is not MotionStatus.TIMEOUT or cfg.retreat_lift <= 0.0 or not agents.arms:
             return result
         n = len(agents.agents)
-        limit = min(p2p.time_per_agent * cfg.retreat_share, left / n)
+        limit = min(p2p.time_per_agent * cfg.retreat_share, (self._deadline - time.perf_counter()) / n)
         if limit <= 0.0:
             return result
         ends = [

@@ -121,11 +121,9 @@ class CapabilityMap:
         self.bins = bins
         self.offset = wrist_offset(_chain(robot, arm))
         self.wrist_score = wrist_score
-        shared = like is not None and like.wrist_score is wrist_score
+        twin = like if like is not None and like.wrist_score is wrist_score else None
         self.score: np.ndarray = (
-            like.score
-            if shared and like
-            else tip_scores(wrist_score, grid, bins, settings.roll_bins, self.offset)
+            twin.score if twin else tip_scores(wrist_score, grid, bins, settings.roll_bins, self.offset)
         )
         self._least = min(255.0, max(1.0, 255.0 * settings.threshold))  # least reachable score
         self.reachable: np.ndarray = self.score >= self._least
@@ -133,7 +131,7 @@ class CapabilityMap:
         self._index = self.index.tolist()  # the fastest element access from Python
         self.build_s = build_s
         self.source = source
-        self._table: np.ndarray = like._table if shared and like else padded_table(wrist_score, grid)
+        self._table: np.ndarray = twin._table if twin else padded_table(wrist_score, grid)
         self._corners = corner_offsets(grid)
         self._view = self._table.data  # a memoryview: the fastest element access from Python
         self._offset = tuple(float(v) for v in self.offset)

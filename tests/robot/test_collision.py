@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from bmmplan.geometry import Pose
 from bmmplan.robot.agents import Agent
-from bmmplan.robot.collision import CollisionChecker
+from bmmplan.robot.collision import CollisionChecker, held_reach, robot_reach
 from bmmplan.robot.robot import Robot
 from bmmplan.robot.scene import Attachment, Box, Cylinder, Obstacle, Scene, Sphere
 
@@ -151,3 +154,24 @@ def test_self_padding_keeps_different_agents_apart_only(robot: Robot) -> None:
                 assert first.split("_")[0] != second.split("_")[0] or "link_0" in first + second
             assert plain.clearance(q).distance < 0.005 + 1e-9
     assert refused > 0
+
+
+@settings(max_examples=60, deadline=None)
+@given(arms=st.lists(st.floats(0.0, 1.0), min_size=14, max_size=14), yaw=st.floats(-3.1, 3.1))
+def test_reach_bounds_every_body_and_a_held_object(robot: Robot, arms: list[float], yaw: float) -> None:
+    """No robot body, nor a held box, is farther from the base's vertical axis than
+    the reach bounds say, in any arm configuration."""
+    held = Attachment("bar", Box((0.6, 0.05, 0.05)), Agent.LEFT, Pose.from_xyz_rpy(0.0, 0.0, 0.3))
+    checker = CollisionChecker(robot, attachments=(held,))
+    q = robot.home.copy()
+    q[:3] = [1.5, -2.0, yaw]
+    q[3:] = robot.lower[3:] + np.array(arms) * (robot.upper[3:] - robot.lower[3:])
+    pin.updateGeometryPlacements(
+        robot.model, robot.model.createData(), checker.geometry, checker.geometry_data, q
+    )
+    for k, geom in enumerate(checker.geometry.geometryObjects):
+        geom.geometry.computeLocalAABB()
+        centre = checker.geometry_data.oMg[k].act(np.asarray(geom.geometry.aabb_center))
+        far = float(np.linalg.norm(centre[:2] - q[:2])) + float(geom.geometry.aabb_radius)
+        bound = held_reach(robot, held) if geom.name == "held:bar" else robot_reach(robot)
+        assert far <= bound + 1e-9, geom.name

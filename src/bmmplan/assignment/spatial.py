@@ -11,10 +11,8 @@ the node's end key frame is the one the motion layer will reach.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import logging
 import time
-import weakref
 from collections import Counter
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -35,10 +33,10 @@ from bmmplan.motion.constrained import (
 )
 from bmmplan.problem.model import Grasp, MotionKind, Problem, TaskSpec
 from bmmplan.robot.agents import Agent, AgentSet
+from bmmplan.robot.checker_cache import CheckerCache
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import ArmIK, IKResult, IKStatus, NumericalIK
 from bmmplan.robot.robot import Robot
-from bmmplan.robot.scene import Attachment, Scene
 
 if TYPE_CHECKING:
     from bmmplan.robot.capability import CapabilityMap
@@ -104,71 +102,6 @@ class SpatialStats:
     follow_calls: int = 0
     time_s: float = 0.0
     outcomes: Counter[str] = field(default_factory=Counter)
-
-
-class CheckerCache:
-    """Collision checkers by scene and attachments, the ``capacity`` most recently used.
-
-    Building a checker costs 5-20 ms, but each holds its pinocchio geometry data,
-    about 5.7 kB per body pair and two copies (8 MiB per checker at 25 obstacles),
-    and almost every window adds world states of its own: unbounded, the cache
-    held 112 checkers, most of the memory, after a 32-task network. The search
-    uses a checker again mostly within the next few distinct ones (the spatial
-    check's retries, the motion layer planning the window just built); the rest
-    come a window's search later, and a rebuilt checker gives the same answers.
-    """
-
-    def __init__(self, robot: Robot, padding: float = 0.0, capacity: int = 16) -> None:
-        """A cache for ``robot`` whose checkers keep ``padding`` [m], holding at most ``capacity``."""
-        self.robot = robot
-        self.padding = padding
-        self.capacity = capacity
-        self._cache: dict[str, CollisionChecker] = {}  # least recently used first
-        # keys of every live checker this cache built, evicted ones still in use too
-        self._keys: weakref.WeakKeyDictionary[CollisionChecker, str] = weakref.WeakKeyDictionary()
-        self.built = 0
-
-    def get(self, scene: Scene, attachments: tuple[Attachment, ...]) -> CollisionChecker:
-        """The checker for this scene and these held objects."""
-        key = hashlib.sha1(repr((scene, attachments)).encode()).hexdigest()
-        return self._lookup(
-            key, lambda: CollisionChecker(self.robot, scene, attachments, padding=self.padding)
-        )
-
-    def strict(self, checker: CollisionChecker, self_padding: float) -> CollisionChecker:
-        """``checker``'s scene and held objects, with ``self_padding`` [m] between different
-        agents' links (keyed by ``checker``'s key: the scene is not hashed again)."""
-        key = f"{self.key(checker)}|self {self_padding!r}"
-        return self._lookup(
-            key,
-            lambda: CollisionChecker(
-                self.robot,
-                checker.scene,
-                checker.attachments,
-                padding=self.padding,
-                self_padding=self_padding,
-            ),
-        )
-
-    def _lookup(self, key: str, build: Callable[[], CollisionChecker]) -> CollisionChecker:
-        checker = self._cache.pop(key, None)
-        if checker is None:
-            checker = build()
-            self._keys[checker] = key
-            self.built += 1
-            if self._cache and len(self._cache) >= self.capacity:
-                del self._cache[next(iter(self._cache))]
-        self._cache[key] = checker
-        return checker
-
-    @property
-    def size(self) -> int:
-        """Checkers held now (not ``__len__``: an empty cache must not be falsy)."""
-        return len(self._cache)
-
-    def key(self, checker: CollisionChecker) -> str:
-        """The cache key of a checker this cache built (its scene and attachments)."""
-        return self._keys[checker]
 
 
 class SpatialChecker:

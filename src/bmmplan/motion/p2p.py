@@ -226,6 +226,20 @@ def _invalid_reason(robot: Robot, checker: CollisionChecker, q: FloatArray) -> s
     return ""
 
 
+def base_box(
+    robot: Robot, start: FloatArray, goal: FloatArray, agents: AgentSet, margin: float
+) -> tuple[FloatArray, FloatArray]:
+    """The box [m] the base's x, y stay in while the planner moves ``agents``: within
+    ``margin`` of the start and goal and within the joint limits (the start's
+    x, y when the base does not move)."""
+    xy = list(robot.indices(Agent.BASE)[:2])
+    if not agents.has_base:
+        return start[xy].copy(), start[xy].copy()
+    lo = np.maximum(robot.lower[xy], np.minimum(start[xy], goal[xy]) - margin)
+    hi = np.minimum(robot.upper[xy], np.maximum(start[xy], goal[xy]) + margin)
+    return lo, hi
+
+
 def _space(
     robot: Robot, start: FloatArray, goal: FloatArray, agents: AgentSet, margin: float
 ) -> ob.StateSpace:
@@ -233,10 +247,10 @@ def _space(
     idx = list(agents.indices)
     lo, hi = robot.lower[idx].copy(), robot.upper[idx].copy()
     if agents.has_base:
-        for i in robot.indices(Agent.BASE)[:2]:
+        box = base_box(robot, start, goal, agents, margin)
+        for n, i in enumerate(robot.indices(Agent.BASE)[:2]):
             k = idx.index(i)
-            lo[k] = max(lo[k], min(start[i], goal[i]) - margin)
-            hi[k] = min(hi[k], max(start[i], goal[i]) + margin)
+            lo[k], hi[k] = box[0][n], box[1][n]
     space = ob.RealVectorStateSpace(len(idx))
     bounds = ob.RealVectorBounds(len(idx))
     for k in range(len(idx)):

@@ -20,17 +20,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bmmplan.assignment.node import KeyFrames, Node
-from bmmplan.assignment.spatial import CheckerCache, SpatialChecker, holding_state
+from bmmplan.assignment.spatial import SpatialChecker, holding_state
 from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.transition import advance
 from bmmplan.geometry import FloatArray
 from bmmplan.motion.goals import GoalStatus, sample_goal
-from bmmplan.motion.p2p import P2PSettings, first_invalid_step, plan_p2p
+from bmmplan.motion.p2p import P2PSettings, base_box, first_invalid_step, plan_p2p
 from bmmplan.motion.result import MotionResult, MotionStatus, Trajectory
 from bmmplan.motion.retreat import lifted
 from bmmplan.motion.timing import TimingMethod, TimingSettings, time_parameterize
 from bmmplan.problem.model import Problem
 from bmmplan.robot.agents import AgentSet
+from bmmplan.robot.checker_cache import CheckerCache
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot
 
@@ -278,6 +279,10 @@ class WindowPlanner:
         assert node.task is not None and node.agent_set is not None
         agents = agents or node.agent_set
         key = _key(q_start, q_goal, agents.name, self.checkers.key(checker))
+        # only the obstacles within reach of the base's box: the same verdicts, fewer pairs
+        near = self.checkers.near(
+            checker, *base_box(self.robot, q_start, q_goal, agents, self.settings.p2p.base_margin)
+        )
         result = self._p2p_cache.get(key) if self.settings.cache else None
         if result is not None:
             self.stats.cache_hits += 1
@@ -289,7 +294,7 @@ class WindowPlanner:
             n_agents = len(agents.agents)
             if left < p2p.time_per_agent * n_agents:  # never run past the search's time limit
                 p2p = dataclasses.replace(p2p, time_per_agent=max(left, 1e-3) / n_agents)
-            result = self._plan_p2p(checker, q_start, q_goal, agents, p2p, seed)
+            result = self._plan_p2p(near, q_start, q_goal, agents, p2p, seed)
             self.stats.p2p_time_s += time.perf_counter() - t0
             self.stats.p2p_calls += 1
             if not result.ok:
@@ -300,7 +305,7 @@ class WindowPlanner:
                 self._p2p_cache[key] = result
         if not result.ok:
             return f"{kind.value} of {node.task} with {agents.name}: {result.status.value} {result.message}".strip()
-        return self._timed(node, result.path, state, kind, result.planner, checker, agents)
+        return self._timed(node, result.path, state, kind, result.planner, near, agents)
 
     def _plan_p2p(
         self,

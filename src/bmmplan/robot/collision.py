@@ -11,6 +11,7 @@ import logging
 from dataclasses import dataclass
 from itertools import combinations
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -40,6 +41,72 @@ def robot_geometry(robot: Robot) -> pin.GeometryModel:
     if key not in _ROBOT_GEOMETRY:
         _ROBOT_GEOMETRY[key] = pin.buildGeomFromUrdf(robot.model, str(robot.urdf_path), pin.COLLISION)
     return _ROBOT_GEOMETRY[key]
+
+
+NAIVE_BROAD_PHASE_MAX = 100
+"""Up to this many bodies, the broad phase tests every pair of bounding boxes."""
+
+
+def _broad_phase(model: pin.Model, gm: pin.GeometryModel, data: pin.GeometryData) -> object:
+    """A broad phase that skips far pairs before coal's narrow phase, with the same
+    verdicts as testing every pair (which is 2-5x slower).
+
+    Testing every pair of bounding boxes beats coal's AABB tree, which is refitted
+    on every check, up to the scenes here: 8 against 19 us per check with 28 bodies,
+    17 against 30 us with 73 (a 64-task wall). Past :data:`NAIVE_BROAD_PHASE_MAX`
+    bodies the tree's n log n wins.
+    """
+    if gm.ngeoms <= NAIVE_BROAD_PHASE_MAX:
+        return pin.BroadPhaseManager_NaiveCollisionManager(model, gm, data)
+    return pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(model, gm, data)
+
+
+_REACH: dict[str, float] = {}
+
+
+def robot_reach(robot: Robot) -> float:
+    """An upper bound on how far [m] any of the robot's collision geometry can be
+    from the base's vertical axis, in any configuration of the arms.
+
+    A body is bounded by its joint chain's offsets from the base (a revolute joint
+    turns about its origin and moves nothing farther from it), its offset on its
+    joint and a sphere that encloses its shape. Offsets fixed to the base count
+    horizontally: the base turns about its vertical axis only.
+    """
+    key = robot.model_hash
+    if key not in _REACH:
+        geometry = robot_geometry(robot).geometryObjects
+        _REACH[key] = max(
+            (_joint_reach(robot, g.parentJoint, g.placement, g.geometry) for g in geometry), default=0.0
+        )
+    return _REACH[key]
+
+
+def held_reach(robot: Robot, attachment: Attachment) -> float:
+    """An upper bound on how far [m] a held object can be from the base's vertical axis."""
+    model = robot.model
+    frame = model.frames[model.getFrameId(robot.ee_frames[attachment.arm])]
+    placement = frame.placement * attachment.ee_to_object.to_se3()
+    return _joint_reach(robot, frame.parentJoint, placement, attachment.shape.to_coal())
+
+
+def _joint_reach(robot: Robot, joint: int, placement: pin.SE3, geometry: coal.CollisionGeometry) -> float:
+    """The horizontal distance from the base's axis that bounds a shape placed on ``joint``."""
+    model = robot.model
+    base = robot.indices(Agent.BASE)
+    geometry.computeLocalAABB()
+    radius = float(geometry.aabb_radius)
+    centre = placement.act(np.asarray(geometry.aabb_center, dtype=float))
+    chain = []  # the joints from ``joint`` up to the base, base joints left out
+    j = joint
+    while j > 0 and model.joints[j].idx_q not in base:
+        chain.append(j)
+        j = model.parents[j]
+    if not chain:
+        return float(np.linalg.norm(centre[:2])) + radius
+    mount = float(np.linalg.norm(model.jointPlacements[chain[-1]].translation[:2]))
+    arm = sum(float(np.linalg.norm(model.jointPlacements[k].translation)) for k in chain[:-1])
+    return mount + arm + float(np.linalg.norm(centre)) + radius
 
 
 class CollisionChecker:
@@ -96,9 +163,7 @@ class CollisionChecker:
         for data in (self.geometry_data, self._broad_data):
             for req in data.collisionRequests:
                 req.security_margin = padding
-        # The AABB-tree broad phase skips far pairs before coal's narrow phase:
-        # 2-3x faster than testing all pairs, with the same verdicts.
-        self._broad = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(model, gm, self._broad_data)
+        self._broad = _broad_phase(model, gm, self._broad_data)
         self._data = model.createData()
         self._gap: tuple[pin.GeometryModel, pin.GeometryData] | None = None
         if self.self_padding > padding:

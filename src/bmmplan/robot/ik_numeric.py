@@ -18,6 +18,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -285,7 +286,16 @@ class CollisionResidual:
     The gradient of a distance comes from its witness points: with the normal
     ``n`` from the first body's point ``p1`` to the second's ``p2``,
     ``dd/dq = n . (J(p2) - J(p1))``.
+
+    Every pair's distance is computed at the first evaluation and every
+    :attr:`REFRESH` evaluations after; in between, only the pairs that were then
+    within :attr:`WATCH` [m] of the activation distance. On a long wall with many
+    tables, all pairs cost milliseconds per evaluation, the few near ones
+    microseconds. The caller checks the result exactly.
     """
+
+    REFRESH = 10
+    WATCH = 0.15
 
     def __init__(self, robot: Robot, checker: CollisionChecker, settings: IKSettings) -> None:
         """Cost for ``checker``'s pairs, computed in the checker's own geometry data.
@@ -302,15 +312,29 @@ class CollisionResidual:
         self._geometry = checker.geometry
         self._geometry_data = checker.geometry_data
         self._joint = [g.parentJoint for g in checker.geometry.geometryObjects]
+        self._watched: list[int] = []
+        self._evaluations = 0
+
+    def _distances(self) -> list[tuple[int, coal.DistanceResult]]:
+        """The pairs to weigh, by index, with their distance results (placements updated)."""
+        gm, gd = self._geometry, self._geometry_data
+        if self._evaluations % self.REFRESH == 0:
+            pin.computeDistances(gm, gd)
+            horizon = self.activation + self.WATCH
+            self._watched = [k for k, r in enumerate(gd.distanceResults) if r.min_distance < horizon]
+            out = [(k, gd.distanceResults[k]) for k in self._watched]
+        else:
+            out = [(k, pin.computeDistance(gm, gd, k)) for k in self._watched]
+        self._evaluations += 1
+        return out
 
     def evaluate(self, q: FloatArray, idx: np.ndarray, data: pin.Data) -> tuple[FloatArray, FloatArray, bool]:
-        """See :class:`ExtraResidual`."""
+        """See :class:`ExtraResidual`; "satisfied" counts the weighed pairs only."""
         model, gm, gd = self.robot.model, self._geometry, self._geometry_data
         pin.updateGeometryPlacements(model, data, gm, gd)
-        pin.computeDistances(gm, gd)
         rows, grads = [], []
         nearest = math.inf
-        for k, res in enumerate(gd.distanceResults):
+        for k, res in self._distances():
             d = float(res.min_distance)
             nearest = min(nearest, d)
             if d >= self.activation:

@@ -10,7 +10,7 @@ import coal
 import numpy as np
 
 from bmmplan.errors import BmmplanError
-from bmmplan.geometry import Pose
+from bmmplan.geometry import FloatArray, Pose
 from bmmplan.robot.agents import Agent
 
 
@@ -76,7 +76,8 @@ class Mesh:
     def bounding_radius(self) -> float:
         geom = self.to_coal()
         geom.computeLocalAABB()
-        return float(geom.aabb_radius)
+        # coal's radius is about the box's centre, which need not be the frame's origin
+        return float(np.linalg.norm(geom.aabb_center)) + float(geom.aabb_radius)
 
 
 @functools.lru_cache(maxsize=64)
@@ -139,6 +140,22 @@ class Scene:
     def without(self, *names: str) -> Scene:
         """A new scene without the named obstacles."""
         return Scene(tuple(o for o in self.obstacles if o.name not in names), self.allowed_contacts)
+
+    def near(self, lo: FloatArray, hi: FloatArray, reach: float) -> Scene:
+        """The obstacles a body within ``reach`` [m] (horizontally) of the box
+        ``lo``..``hi`` in (x, y) could touch; the same allowed contacts.
+
+        An obstacle counts by the horizontal distance from its box to the
+        centre of a sphere that encloses it.
+        """
+        lo_xy, hi_xy = np.asarray(lo, dtype=float)[:2], np.asarray(hi, dtype=float)[:2]
+        kept = []
+        for obs in self.obstacles:
+            centre = np.asarray(obs.pose.position[:2], dtype=float)
+            gap = float(np.linalg.norm(centre - np.clip(centre, lo_xy, hi_xy)))
+            if gap <= reach + obs.shape.bounding_radius:
+                kept.append(obs)
+        return Scene(tuple(kept), self.allowed_contacts)
 
     def allowing(self, a: str, b: str) -> Scene:
         """A new scene in which ``a`` and ``b`` may touch."""

@@ -5,11 +5,14 @@ from __future__ import annotations
 import gc
 import weakref
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from bmmplan.assignment.spatial import CheckerCache
 from bmmplan.bench.scaling import WallSettings, wall_problem
 from bmmplan.geometry import Pose
+from bmmplan.robot.checker_cache import CheckerCache
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot
 from bmmplan.robot.scene import Box, Obstacle, Scene
@@ -71,3 +74,47 @@ def test_a_tiny_cache_still_returns_working_checkers(robot: Robot, capacity: int
         checker = cache.get(_scene(2.0 + 0.1 * k), ())
         assert checker.is_valid(robot.home)
     assert cache.size == 1
+
+
+def _wall_scene(tables: int) -> Scene:
+    """A row of tables 3 m apart along x."""
+    return Scene(
+        tuple(
+            Obstacle(f"table_{k}", Box((0.8, 1.2, 0.75)), Pose.from_xyz_rpy(3.0 * k, 1.0, 0.375))
+            for k in range(tables)
+        )
+    )
+
+
+def test_a_cropped_checker_keeps_only_what_the_robot_can_reach(robot: Robot) -> None:
+    """With the base in a box near the first table, far tables are left out; a box
+    that reaches everything gives the checker itself."""
+    cache = CheckerCache(robot)
+    full = cache.get(_wall_scene(8), ())
+    near = cache.near(full, np.array([-0.5, 0.0]), np.array([0.5, 0.0]))
+    kept = {o.name for o in near.scene.obstacles}
+    assert "table_0" in kept and "table_7" not in kept
+    assert len(kept) < 8
+    assert cache.near(full, np.array([-5.0, -5.0]), np.array([30.0, 5.0])) is full
+    assert cache.key(full) != cache.key(near)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    x=st.floats(-1.0, 7.0),
+    y=st.floats(-1.0, 1.0),
+    arms=st.lists(st.floats(-1.0, 1.0), min_size=14, max_size=14),
+)
+def test_a_cropped_checker_agrees_with_the_full_one_inside_its_box(
+    robot: Robot, x: float, y: float, arms: list[float]
+) -> None:
+    """Every configuration with the base in the box gets the same verdict from the
+    cropped checker as from the checker of the whole scene."""
+    cache = CheckerCache(robot)
+    full = cache.get(_wall_scene(6), ())
+    near = cache.near(full, np.array([-1.0, -1.0]), np.array([7.0, 1.0]))
+    assert len(near.scene.obstacles) < 6
+    q = robot.home.copy()
+    q[:3] = [x, y, 0.0]
+    q[3:] = np.clip(robot.home[3:] + 2.0 * np.array(arms), robot.lower[3:], robot.upper[3:])
+    assert near.is_valid(q) == full.is_valid(q)

@@ -175,3 +175,23 @@ def test_reach_bounds_every_body_and_a_held_object(robot: Robot, arms: list[floa
         far = float(np.linalg.norm(centre[:2] - q[:2])) + float(geom.geometry.aabb_radius)
         bound = held_reach(robot, held) if geom.name == "held:bar" else robot_reach(robot)
         assert far <= bound + 1e-9, geom.name
+
+
+def test_keeping_clear_rejects_a_near_miss_unless_an_end_is_that_near(robot: Robot) -> None:
+    """A wall 1 mm from the base is no collision, but within a 2 mm clearance; a
+    checker told that an end is that close lets that pair touch as before."""
+    half = 0.5 * 0.8  # the base box is 0.8 m long in x
+    wall = Obstacle("wall", Box((0.1, 2.0, 0.5)), Pose.from_xyz_rpy(half + 0.05 + 0.001, 0.0, 0.25))
+    plain = CollisionChecker(robot, Scene((wall,)))
+    q = robot.home.copy()
+    assert plain.is_valid(q)
+    assert 0.0 < plain.clearance(q).distance < 0.002
+    clear = plain.keeping_clear(0.002)
+    assert not clear.is_valid(q)
+    away = robot.put(q, Agent.BASE, np.array([-0.1, 0.0, 0.0]))
+    assert clear.is_valid(away)
+    assert clear.checks == 2 and plain.checks == 1  # each counts its own
+    assert plain.keeping_clear(0.002, ends=(q,)).is_valid(q)
+    assert not plain.keeping_clear(0.002, ends=(q,)).is_valid(
+        robot.put(q, Agent.BASE, np.array([0.01, 0, 0]))
+    )

@@ -73,6 +73,9 @@ class P2PSettings:
             start and goal [m].
         try_direct: first check the straight segment from start to goal and
             return it when it is free.
+        clearance: the path keeps this far [m] from every obstacle it is not already
+            that close to at its start or goal (a gripper at its grasp), so that it
+            does not graze one between two checked configurations (0: touching is fine).
         refine_factor: when the path found collides at ``verify_resolution``
             (a segment grazes an obstacle between two of its checks), the search
             runs once more at ``resolution * refine_factor``, no finer than
@@ -89,6 +92,7 @@ class P2PSettings:
     verify_resolution: float = 0.005
     base_margin: float = 1.0
     try_direct: bool = True
+    clearance: float = 0.002
     refine_factor: float = 0.25
     seed: int = 1
 
@@ -158,7 +162,8 @@ def plan_p2p(
 
     Returns:
         The result; on success ``path`` (m, nq) runs from ``q_start`` to ``q_goal``
-        and each straight segment is free at ``settings.verify_resolution``.
+        and each straight segment is free at ``settings.verify_resolution``, with the
+        clearance kept.
 
     Raises:
         BmmplanError: the goal moves a joint outside ``agents``, or the planner
@@ -166,10 +171,12 @@ def plan_p2p(
     """
     cfg = settings or P2PSettings()
     t0 = time.perf_counter()
-    checks0 = checker.checks
     start = np.asarray(q_start, dtype=float).copy()
     goal = np.asarray(q_goal, dtype=float).copy()
     _check_locked(robot, start, goal, agents)
+    if cfg.clearance > 0.0:
+        checker = checker.keeping_clear(cfg.clearance, (start, goal))
+    checks0 = checker.checks
 
     def finish(status: MotionStatus, path: FloatArray, message: str = "", planner: str = "") -> MotionResult:
         return MotionResult(

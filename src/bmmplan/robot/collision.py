@@ -7,7 +7,9 @@ where things are means building a new checker (cheap: about a millisecond).
 
 from __future__ import annotations
 
+import copy
 import logging
+from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -169,6 +171,41 @@ class CollisionChecker:
         if self.self_padding > padding:
             self._gap = self._gap_pairs()
         self.checks = 0
+
+    def keeping_clear(self, clearance: float, ends: Sequence[FloatArray] = ()) -> CollisionChecker:
+        """This checker, but a robot link or held object must also stay ``clearance`` [m]
+        (beyond the padding) from every obstacle, except where it is that close at
+        one of ``ends`` already (a gripper at its grasp, a part on its table).
+
+        For planning: a path kept clear of obstacles by a few millimetres at its
+        checked configurations does not graze them between those checks either.
+        Shares this checker's geometry; counts its own checks.
+        """
+        other = copy.copy(self)
+        gm = self.geometry
+        first, last = self._robot_count, self._robot_count + len(self.scene.obstacles)
+        world = [
+            k for k, p in enumerate(gm.collisionPairs) if first <= p.first < last or first <= p.second < last
+        ]
+        probe = pin.GeometryData(gm)
+        for req in probe.collisionRequests:
+            req.security_margin = self.padding
+        for k in world:
+            probe.collisionRequests[k].security_margin = self.padding + clearance
+        near_ends: set[int] = set()
+        for q in ends:
+            pin.computeCollisions(self.robot.model, self._data, gm, probe, np.asarray(q, dtype=float), False)
+            near_ends |= {k for k in world if probe.collisionResults[k].isCollision()}
+        other._broad_data = pin.GeometryData(gm)
+        for req in other._broad_data.collisionRequests:
+            req.security_margin = self.padding
+        for k in world:
+            if k not in near_ends:
+                other._broad_data.collisionRequests[k].security_margin = self.padding + clearance
+        other._broad = _broad_phase(self.robot.model, gm, other._broad_data)
+        other._data = self.robot.model.createData()
+        other.checks = 0
+        return other
 
     def _gap_pairs(self) -> tuple[pin.GeometryModel, pin.GeometryData]:
         """The robot's own pairs between links of different agents, with ``self_padding``

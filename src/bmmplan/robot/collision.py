@@ -13,7 +13,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import combinations
 
-import coal
 import numpy as np
 import pinocchio as pin
 
@@ -77,10 +76,12 @@ def robot_reach(robot: Robot) -> float:
     """
     key = robot.model_hash
     if key not in _REACH:
-        geometry = robot_geometry(robot).geometryObjects
-        _REACH[key] = max(
-            (_joint_reach(robot, g.parentJoint, g.placement, g.geometry) for g in geometry), default=0.0
-        )
+        reach = 0.0
+        for g in robot_geometry(robot).geometryObjects:
+            g.geometry.computeLocalAABB()
+            centre = g.placement.act(np.asarray(g.geometry.aabb_center, dtype=float))
+            reach = max(reach, _joint_reach(robot, g.parentJoint, centre, float(g.geometry.aabb_radius)))
+        _REACH[key] = reach
     return _REACH[key]
 
 
@@ -89,16 +90,17 @@ def held_reach(robot: Robot, attachment: Attachment) -> float:
     model = robot.model
     frame = model.frames[model.getFrameId(robot.ee_frames[attachment.arm])]
     placement = frame.placement * attachment.ee_to_object.to_se3()
-    return _joint_reach(robot, frame.parentJoint, placement, attachment.shape.to_coal())
+    geometry = attachment.shape.to_coal()
+    geometry.computeLocalAABB()
+    centre = placement.act(np.asarray(geometry.aabb_center, dtype=float))
+    return _joint_reach(robot, frame.parentJoint, centre, float(geometry.aabb_radius))
 
 
-def _joint_reach(robot: Robot, joint: int, placement: pin.SE3, geometry: coal.CollisionGeometry) -> float:
-    """The horizontal distance from the base's axis that bounds a shape placed on ``joint``."""
+def _joint_reach(robot: Robot, joint: int, centre: FloatArray, radius: float) -> float:
+    """The horizontal distance from the base's axis that bounds a sphere (``centre``
+    in ``joint``'s frame, ``radius``) carried by ``joint``."""
     model = robot.model
     base = robot.indices(Agent.BASE)
-    geometry.computeLocalAABB()
-    radius = float(geometry.aabb_radius)
-    centre = placement.act(np.asarray(geometry.aabb_center, dtype=float))
     chain = []  # the joints from ``joint`` up to the base, base joints left out
     j = joint
     while j > 0 and model.joints[j].idx_q not in base:

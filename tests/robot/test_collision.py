@@ -195,3 +195,25 @@ def test_keeping_clear_rejects_a_near_miss_unless_an_end_is_that_near(robot: Rob
     assert not plain.keeping_clear(0.002, ends=(q,)).is_valid(
         robot.put(q, Agent.BASE, np.array([0.01, 0, 0]))
     )
+
+
+@pytest.mark.parametrize("padding", [0.0, 0.01])
+def test_broad_phase_agrees_with_testing_every_pair(robot: Robot, padding: float) -> None:
+    """The broad phase skips only pairs that do not collide: over random configurations
+    near a table and a post, with or without padding, its verdict is the exhaustive one."""
+    table = Obstacle("table", Box((0.8, 1.2, 0.75)), Pose.from_xyz_rpy(0.9, 0.0, 0.375))
+    post = Obstacle("post", Box((0.1, 0.1, 1.2)), Pose.from_xyz_rpy(0.6, 0.5, 0.6))
+    checker = CollisionChecker(robot, Scene((table, post)), padding=padding)
+    every = pin.GeometryData(checker.geometry)
+    for req in every.collisionRequests:
+        req.security_margin = padding
+    data = robot.model.createData()
+    rng = np.random.default_rng(3)
+    verdicts = []
+    for _ in range(400):
+        q = np.clip(robot.home + rng.normal(0.0, 0.6, robot.nq), robot.lower, robot.upper)
+        q[:2] = rng.normal(0.0, 0.3, 2)
+        hit = pin.computeCollisions(robot.model, data, checker.geometry, every, q, True)
+        verdicts.append(not hit)
+        assert checker.is_valid(q) == (not hit)
+    assert 20 < sum(verdicts) < 380  # both verdicts are exercised

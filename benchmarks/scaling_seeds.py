@@ -42,6 +42,7 @@ def main() -> None:
             for key in ("time_s", "planner_calls", "ik_calls", "rss_peak_mb")
         }
         medians[n]["solved"] = sum(bool(p["solved"]) for p in pts) / len(pts)
+        medians[n]["time_per_task_s"] = statistics.median(p["time_s"] / n for p in pts)
     exponent = growth_exponent(list(sizes), [medians[n]["time_s"] for n in sizes])
     out = {"sizes": sizes, "seeds": args.seeds, "runs": runs, "median": medians, "time_exponent": exponent}
     args.out.mkdir(parents=True, exist_ok=True)

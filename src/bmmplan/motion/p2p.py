@@ -92,7 +92,7 @@ class P2PSettings:
     verify_resolution: float = 0.005
     base_margin: float = 1.0
     try_direct: bool = True
-    clearance: float = 0.002
+    clearance: float = 0.001
     refine_factor: float = 0.25
     seed: int = 1
 
@@ -323,11 +323,13 @@ def _solve(
         candidates = [raw]
         if cfg.simplify:
             setup.simplifySolution()
+            candidates.insert(0, _extract(setup.getSolutionPath(), start, idx))
             if cfg.smooth_steps > 0:
                 setup.getPathSimplifier().smoothBSpline(setup.getSolutionPath(), cfg.smooth_steps)
-            smooth = _extract(setup.getSolutionPath(), start, idx)
-            if path_length(smooth) <= path_length(raw) + 1e-12:
-                candidates.insert(0, smooth)
+                candidates.insert(0, _extract(setup.getSolutionPath(), start, idx))
+        # rounded, then shortcut, then raw, none longer than raw: a rounded or shortcut
+        # path may graze an obstacle between the planner's checks, then the next is taken
+        candidates = [c for c in candidates if path_length(c) <= path_length(raw) + 1e-12]
     for path in candidates:
         path[0], path[-1] = start, goal
         if first_invalid_step(checker, path, cfg.verify_resolution) is None:

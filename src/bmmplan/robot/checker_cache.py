@@ -84,10 +84,10 @@ class CheckerCache:
         """
         lo_r = np.floor(np.asarray(lo, dtype=float)[:2] / CROP_STEP) * CROP_STEP
         hi_r = np.ceil(np.asarray(hi, dtype=float)[:2] / CROP_STEP) * CROP_STEP
-        reach = max([robot_reach(self.robot)] + [held_reach(self.robot, a) for a in checker.attachments])
         key = f"{self.key(checker)}|near {lo_r.tolist()} {hi_r.tolist()}"
 
         def build() -> CollisionChecker:
+            reach = max([robot_reach(self.robot)] + [held_reach(self.robot, a) for a in checker.attachments])
             scene = checker.scene.near(lo_r, hi_r, reach + CROP_MARGIN)
             if len(scene.obstacles) == len(checker.scene.obstacles):
                 return checker

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import combinations
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -62,6 +63,19 @@ def _broad_phase(model: pin.Model, gm: pin.GeometryModel, data: pin.GeometryData
     return pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(model, gm, data)
 
 
+def _margined(
+    gm: pin.GeometryModel, padding: float, wider: Sequence[int] = (), extra: float = 0.0
+) -> pin.GeometryData:
+    """Geometry data whose pairs count as colliding within ``padding`` [m], the pairs
+    ``wider`` (by index) within ``padding + extra``."""
+    data = pin.GeometryData(gm)
+    for req in data.collisionRequests:
+        req.security_margin = padding
+    for k in wider:
+        data.collisionRequests[k].security_margin = padding + extra
+    return data
+
+
 _REACH: dict[str, float] = {}
 
 
@@ -76,12 +90,13 @@ def robot_reach(robot: Robot) -> float:
     """
     key = robot.model_hash
     if key not in _REACH:
-        reach = 0.0
-        for g in robot_geometry(robot).geometryObjects:
-            g.geometry.computeLocalAABB()
-            centre = g.placement.act(np.asarray(g.geometry.aabb_center, dtype=float))
-            reach = max(reach, _joint_reach(robot, g.parentJoint, centre, float(g.geometry.aabb_radius)))
-        _REACH[key] = reach
+        _REACH[key] = max(
+            (
+                _joint_reach(robot, g.parentJoint, *_sphere(g.placement, g.geometry))
+                for g in robot_geometry(robot).geometryObjects
+            ),
+            default=0.0,
+        )
     return _REACH[key]
 
 
@@ -90,10 +105,15 @@ def held_reach(robot: Robot, attachment: Attachment) -> float:
     model = robot.model
     frame = model.frames[model.getFrameId(robot.ee_frames[attachment.arm])]
     placement = frame.placement * attachment.ee_to_object.to_se3()
-    geometry = attachment.shape.to_coal()
+    return _joint_reach(robot, frame.parentJoint, *_sphere(placement, attachment.shape.to_coal()))
+
+
+def _sphere(placement: pin.SE3, geometry: coal.CollisionGeometry) -> tuple[FloatArray, float]:
+    """The centre (in the frame ``placement`` is given in) and radius of a sphere
+    that encloses ``geometry`` placed there."""
     geometry.computeLocalAABB()
     centre = placement.act(np.asarray(geometry.aabb_center, dtype=float))
-    return _joint_reach(robot, frame.parentJoint, centre, float(geometry.aabb_radius))
+    return np.asarray(centre, dtype=float), float(geometry.aabb_radius)
 
 
 def _joint_reach(robot: Robot, joint: int, centre: FloatArray, radius: float) -> float:
@@ -162,11 +182,8 @@ class CollisionChecker:
             self._body.append(att.name)
         self.geometry = gm
         self._add_pairs()
-        self.geometry_data = pin.GeometryData(gm)
-        self._broad_data = pin.GeometryData(gm)
-        for data in (self.geometry_data, self._broad_data):
-            for req in data.collisionRequests:
-                req.security_margin = padding
+        self.geometry_data = _margined(gm, padding)
+        self._broad_data = _margined(gm, padding)
         self._broad = _broad_phase(model, gm, self._broad_data)
         self._data = model.createData()
         self._gap: tuple[pin.GeometryModel, pin.GeometryData] | None = None
@@ -189,21 +206,12 @@ class CollisionChecker:
         world = [
             k for k, p in enumerate(gm.collisionPairs) if first <= p.first < last or first <= p.second < last
         ]
-        probe = pin.GeometryData(gm)
-        for req in probe.collisionRequests:
-            req.security_margin = self.padding
-        for k in world:
-            probe.collisionRequests[k].security_margin = self.padding + clearance
+        probe = _margined(gm, self.padding, world, clearance)
         near_ends: set[int] = set()
         for q in ends:
             pin.computeCollisions(self.robot.model, self._data, gm, probe, np.asarray(q, dtype=float), False)
             near_ends |= {k for k in world if probe.collisionResults[k].isCollision()}
-        other._broad_data = pin.GeometryData(gm)
-        for req in other._broad_data.collisionRequests:
-            req.security_margin = self.padding
-        for k in world:
-            if k not in near_ends:
-                other._broad_data.collisionRequests[k].security_margin = self.padding + clearance
+        other._broad_data = _margined(gm, self.padding, [k for k in world if k not in near_ends], clearance)
         other._broad = _broad_phase(self.robot.model, gm, other._broad_data)
         other._data = self.robot.model.createData()
         other.checks = 0

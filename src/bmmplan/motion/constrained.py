@@ -143,8 +143,8 @@ class ConstrainedSettings:
         time_per_agent: time limit per moving agent [s].
     """
 
-    step: float = 0.01
-    rotation_step: float = 0.05
+    step: float = 0.02
+    rotation_step: float = 0.1
     max_joint_step: float = 0.1
     path_tolerance: float = 5e-4
     max_halvings: int = 8

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import enum
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -100,11 +99,12 @@ def first_invalid_step(
     p = np.atleast_2d(np.asarray(path, dtype=float))
     if not checker.is_valid(p[0]):
         return 0, p[0]
+    steps = np.diff(p, axis=0)
+    counts = np.maximum(1, np.ceil(np.linalg.norm(steps, axis=1) / resolution).astype(int))
     for k in range(p.shape[0] - 1):
-        a, b = p[k], p[k + 1]
-        n = max(1, math.ceil(float(np.linalg.norm(b - a)) / resolution))
-        for s in np.arange(1, n + 1) / n:
-            q = a + s * (b - a)
+        n = int(counts[k])
+        # every step of the segment at once; checked in order, the first hit returned
+        for q in p[k] + np.outer(np.arange(1, n + 1) / n, steps[k]):
             if not checker.is_valid(q):
                 return k, q
     return None

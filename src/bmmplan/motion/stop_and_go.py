@@ -15,12 +15,20 @@ import numpy as np
 
 from bmmplan.geometry import FloatArray
 
-__all__ = ["SAME", "Samples", "stop_and_go"]
+__all__ = ["SAME", "Samples", "stop_and_go", "stop_and_go_duration"]
 
 SAME = 1e-9  # configurations closer than this [rad, m] are the same
 
 Samples = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
 """Sample times (k,) [s], positions, velocities and accelerations (k, n) of the moving joints."""
+
+
+def stop_and_go_duration(path: FloatArray, vlim: FloatArray, alim: FloatArray) -> float:
+    """The duration [s] of :func:`stop_and_go` along ``path``, without sampling it."""
+    t_end = 0.0
+    for _, _, _, total in _profiles(path, vlim, alim):
+        t_end += total
+    return t_end
 
 
 def stop_and_go(path: FloatArray, vlim: FloatArray, alim: FloatArray, dt: float) -> Samples:
@@ -32,14 +40,10 @@ def stop_and_go(path: FloatArray, vlim: FloatArray, alim: FloatArray, dt: float)
         [np.zeros((1, path.shape[1]))],
     )
     t_end = 0.0
-    for a, b in itertools.pairwise(path):
+    for (a, b), (t_acc, t_cruise, a_max, total) in zip(
+        itertools.pairwise(path), _profiles(path, vlim, alim), strict=True
+    ):
         d = b - a
-        moved = np.abs(d) > SAME
-        v_max = float(np.min(vlim[moved] / np.abs(d[moved])))
-        a_max = float(np.min(alim[moved] / np.abs(d[moved])))
-        t_acc = min(v_max / a_max, math.sqrt(1.0 / a_max))
-        t_cruise = max(0.0, (1.0 - a_max * t_acc**2) / (a_max * t_acc))
-        total = 2.0 * t_acc + t_cruise
         t = np.linspace(0.0, total, max(2, math.ceil(total / dt) + 1))[1:]
         s, sd, sdd = _trapezoid(t, t_acc, t_cruise, a_max)
         times.append(t_end + t)
@@ -48,6 +52,21 @@ def stop_and_go(path: FloatArray, vlim: FloatArray, alim: FloatArray, dt: float)
         acc.append(np.outer(sdd, d))
         t_end += total
     return np.concatenate(times), np.vstack(pos), np.vstack(vel), np.vstack(acc)
+
+
+def _profiles(path: FloatArray, vlim: FloatArray, alim: FloatArray) -> list[tuple[float, float, float, float]]:
+    """Each segment's trapezoid: ramp time, cruise time [s], acceleration of the path
+    parameter [1/s^2] and duration [s], the fastest the limits of its moving joints allow."""
+    out = []
+    for a, b in itertools.pairwise(path):
+        d = np.abs(b - a)
+        moved = d > SAME
+        v_max = float(np.min(vlim[moved] / d[moved]))
+        a_max = float(np.min(alim[moved] / d[moved]))
+        t_acc = min(v_max / a_max, math.sqrt(1.0 / a_max))
+        t_cruise = max(0.0, (1.0 - a_max * t_acc**2) / (a_max * t_acc))
+        out.append((t_acc, t_cruise, a_max, 2.0 * t_acc + t_cruise))
+    return out
 
 
 def _trapezoid(t: FloatArray, t_acc: float, t_cruise: float, a_max: float) -> tuple[FloatArray, ...]:

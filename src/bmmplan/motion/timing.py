@@ -26,6 +26,7 @@ worst excursion and the pieces are timed on their own, meeting at rest there.
 from __future__ import annotations
 
 import enum
+import functools
 import itertools
 import logging
 import math
@@ -38,7 +39,7 @@ import numpy.typing as npt
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
 from bmmplan.motion.result import Trajectory, hold, limit_ratios
-from bmmplan.motion.stop_and_go import SAME, Samples, stop_and_go
+from bmmplan.motion.stop_and_go import SAME, Samples, stop_and_go, stop_and_go_duration
 from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)
@@ -160,10 +161,10 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     if optimal is None:
         status, message = TimingStatus.FALLBACK, message or "TOPP-RA found no parameterisation"
         logger.debug("timing fallback: %s", message)
-    safe = stop_and_go(sub, vlim, alim, cfg.sample_dt)
-    method, samples = TimingMethod.STOP_AND_GO, safe
-    if optimal is not None and optimal[0][-1] <= safe[0][-1]:
+    if optimal is not None and optimal[0][-1] <= stop_and_go_duration(sub, vlim, alim):
         method, samples = TimingMethod.TOPPRA, optimal
+    else:
+        method, samples = TimingMethod.STOP_AND_GO, stop_and_go(sub, vlim, alim, cfg.sample_dt)
     trajectory = _full(robot, p, moving, samples)
     return TimingResult(status, method, trajectory, time.perf_counter() - t0, message)
 
@@ -195,7 +196,6 @@ def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSet
     """TOPP-RA on the moving joints; ``None`` when it finds no parameterisation."""
     import toppra
     import toppra.algorithm as ta
-    import toppra.constraint as tc
 
     knots = _densify(path, cfg.knot_spacing)
     ss = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(knots, axis=0), axis=1))])
@@ -204,13 +204,8 @@ def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSet
     gridpoints = np.sort(np.concatenate([ss, 0.5 * (ss[:-1] + ss[1:])]))
     if gridpoints.shape[0] > cfg.max_gridpoints:
         gridpoints = np.linspace(0.0, ss[-1], cfg.max_gridpoints)
-    constraints = [
-        tc.JointVelocityConstraint(np.column_stack([-vlim, vlim])),
-        tc.JointAccelerationConstraint(
-            np.column_stack([-alim, alim]), discretization_scheme=tc.DiscretizationType.Interpolation
-        ),
-    ]
-    solver = ta.TOPPRA(constraints, geometric, gridpoints=gridpoints, parametrizer="ParametrizeConstAccel")
+    constraints = _constraints(tuple(vlim.tolist()), tuple(alim.tolist()))
+    solver = ta.TOPPRA(list(constraints), geometric, gridpoints=gridpoints, parametrizer="ParametrizeConstAccel")
     with np.errstate(divide="ignore", invalid="ignore"):
         timed = solver.compute_trajectory(0.0, 0.0)
     if timed is None:
@@ -223,6 +218,20 @@ def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSet
     if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel)) and np.all(np.isfinite(acc))):
         return None
     return times, pos, vel, acc
+
+
+@functools.lru_cache(maxsize=64)
+def _constraints(vlim: tuple[float, ...], alim: tuple[float, ...]) -> tuple[object, object]:
+    """TOPP-RA's velocity and acceleration constraints for these limits, built once:
+    they hold no path, and building one formats its limits as text (about 2 ms)."""
+    import toppra.constraint as tc
+
+    return (
+        tc.JointVelocityConstraint(np.column_stack([np.negative(vlim), vlim])),
+        tc.JointAccelerationConstraint(
+            np.column_stack([np.negative(alim), alim]), discretization_scheme=tc.DiscretizationType.Interpolation
+        ),
+    )
 
 
 def _spline_inside(

@@ -13,7 +13,7 @@ from bmmplan.errors import BmmplanError
 from bmmplan.geometry import Pose
 from bmmplan.motion import p2p
 from bmmplan.motion.p2p import P2PSettings, plan_p2p, planner_names
-from bmmplan.motion.result import MotionStatus, first_invalid_step, path_length
+from bmmplan.motion.result import MotionStatus, invalid_step, path_length
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot
@@ -52,7 +52,7 @@ def base_goal(robot: Robot) -> np.ndarray:
 def test_left_arm_plans_around_the_post(robot: Robot, checker: CollisionChecker) -> None:
     """The 7-DOF left arm reaches the goal around the post; other joints stay locked."""
     q0, q1 = robot.home, left_goal(robot)
-    assert first_invalid_step(checker, np.array([q0, q1]), 0.005) is not None
+    assert invalid_step(checker, np.array([q0, q1]), 0.005) is not None
     res = plan_p2p(robot, checker, q0, q1, robot.agent_set_by_name("left"), FAST, np.random.default_rng(0))
     assert res.ok and res.planner == "RRTConnect"
     assert np.array_equal(res.path[0], q0) and np.array_equal(res.path[-1], q1)
@@ -74,7 +74,7 @@ def test_right_and_base_plan_in_ten_dof(robot: Robot) -> None:
     bx = robot.indices(Agent.BASE)[0]
     assert res.path[:, bx].min() >= -FAST.base_margin - 1e-9
     assert res.path[:, bx].max() <= 2.4 + FAST.base_margin + 1e-9
-    assert first_invalid_step(checker, np.array([q0, q1]), 0.005) is not None
+    assert invalid_step(checker, np.array([q0, q1]), 0.005) is not None
 
 
 def test_start_in_collision_is_invalid_start(robot: Robot, checker: CollisionChecker) -> None:
@@ -154,7 +154,7 @@ def test_path_is_free_when_densely_rechecked(robot: Robot, checker: CollisionChe
             robot, checker, robot.home, left_goal(robot), agents, FAST, np.random.default_rng(seed)
         )
         assert res.ok
-        assert first_invalid_step(checker, res.path, FAST.verify_resolution / 4) is None
+        assert invalid_step(checker, res.path, FAST.verify_resolution / 4) is None
 
 
 def test_a_path_that_grazes_between_checks_is_planned_again_finer(
@@ -176,7 +176,7 @@ def test_a_path_that_grazes_between_checks_is_planned_again_finer(
     agents = robot.agent_set_by_name("left")
     res = plan_p2p(robot, checker, robot.home, left_goal(robot), agents, FAST, np.random.default_rng(0))
     assert res.ok and resolutions == [FAST.resolution, FAST.resolution * FAST.refine_factor]
-    assert first_invalid_step(checker, res.path, FAST.verify_resolution) is None
+    assert invalid_step(checker, res.path, FAST.verify_resolution) is None
     resolutions.clear()
     once = dataclasses.replace(FAST, refine_factor=1.0)  # no finer search: the failure stands
     res = plan_p2p(robot, checker, robot.home, left_goal(robot), agents, once, np.random.default_rng(0))

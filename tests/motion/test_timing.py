@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from bmmplan.errors import BmmplanError
+from bmmplan.motion.stop_and_go import stop_and_go, stop_and_go_duration
 from bmmplan.motion.timing import (
     TimingMethod,
     TimingSettings,
@@ -207,3 +208,12 @@ def test_positions_agree_with_velocities(robot: Robot, seed: int, agents: str) -
             robot, random_path(robot, np.random.default_rng(seed), agents, waypoints)
         ).trajectory
         assert consistency_ratio(robot, traj) <= 1.0
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_stop_and_go_duration_is_that_of_the_sampled_profile(robot: Robot, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    path = np.clip(robot.home + rng.normal(0.0, 0.4, (5, robot.nq)), robot.lower, robot.upper)
+    vlim, alim = robot.velocity_limit, robot.acceleration_limit
+    times = stop_and_go(path, vlim, alim, 0.01)[0]
+    assert stop_and_go_duration(path, vlim, alim) == times[-1]

@@ -192,6 +192,7 @@ def test_keeping_clear_rejects_a_near_miss_unless_an_end_is_that_near(robot: Rob
     assert clear.is_valid(away)
     assert clear.checks == 2 and plain.checks == 1  # each counts its own
     assert plain.keeping_clear(0.002, ends=(q,)).is_valid(q)
+    assert not plain.keeping_clear(0.002).is_valid(q)  # margins kept per set of exempt pairs
     assert not plain.keeping_clear(0.002, ends=(q,)).is_valid(
         robot.put(q, Agent.BASE, np.array([0.01, 0, 0]))
     )

@@ -34,7 +34,7 @@ import pinocchio as pin
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray, Pose, interpolate, pose_distance
-from bmmplan.motion.result import MotionResult, MotionStatus, first_invalid_step
+from bmmplan.motion.result import MotionResult, MotionStatus, invalid_step
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import NumericalIK
@@ -275,7 +275,7 @@ class _Follower:
         mid = _errors(self.robot, 0.5 * (q + q_new), self.request.targets(0.5 * (s + s_next)))
         if mid[0] > self.cfg.path_tolerance or mid[1] > 10.0 * self.cfg.path_tolerance:
             return None, f"the end effector strays {mid[0]:.2g} m between two solutions"
-        hit = first_invalid_step(self.checker, np.array([q, q_new]), self.cfg.resolution)
+        hit = invalid_step(self.checker, np.array([q, q_new]), self.cfg.resolution)
         if hit is not None:
             pairs = self.checker.colliding_pairs(hit[1])
             return None, "collision: " + (", ".join(f"{a}-{b}" for a, b in pairs) or "padding")

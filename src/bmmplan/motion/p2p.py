@@ -39,7 +39,7 @@ import ompl.util as ou
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
-from bmmplan.motion.result import MotionResult, MotionStatus, first_invalid_step, path_length
+from bmmplan.motion.result import MotionResult, MotionStatus, invalid_step, path_length
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot
@@ -197,7 +197,7 @@ def plan_p2p(
         problem = _invalid_reason(robot, checker, q)
         if problem:
             return finish(status, np.empty((0, robot.nq)), f"{what} {problem}")
-    if cfg.try_direct and first_invalid_step(checker, np.array([start, goal]), cfg.verify_resolution) is None:
+    if cfg.try_direct and invalid_step(checker, np.array([start, goal]), cfg.verify_resolution) is None:
         return finish(MotionStatus.SUCCESS, np.array([start, goal]), planner="direct")
     seed = int(rng.integers(1, 2**31 - 1)) if rng is not None else max(1, cfg.seed)
     status, message, path = _solve(robot, checker, start, goal, agents, cfg, seed)
@@ -344,7 +344,7 @@ def _solve(
         if any(c.shape == path.shape and np.array_equal(c, path) for c in checked):
             continue  # the same path as one that failed (nothing left to round)
         checked.append(path)
-        if first_invalid_step(checker, path, cfg.verify_resolution) is None:
+        if invalid_step(checker, path, cfg.verify_resolution) is None:
             return MotionStatus.SUCCESS, "", path
     return MotionStatus.COLLISION, "the path found collides when re-checked densely", np.empty((0, robot.nq))
 

@@ -82,10 +82,28 @@ def path_length(path: FloatArray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1)))
 
 
-def first_invalid_step(
+def thinned(path: FloatArray, spacing: float) -> FloatArray:
+    """A densely sampled path's samples, thinned to about one every ``spacing`` [rad, m]
+    along it: the first sample past each multiple of ``spacing``, and both ends."""
+    p = np.atleast_2d(np.asarray(path, dtype=float))
+    if p.shape[0] <= 2:
+        return p
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    bins = np.floor(arc / spacing)
+    keep = np.concatenate([[True], bins[1:] != bins[:-1]])
+    keep[-1] = True
+    return p[keep]
+
+
+def invalid_step(
     checker: CollisionChecker, path: FloatArray, resolution: float
 ) -> tuple[int, FloatArray] | None:
-    """The first colliding configuration on a path's straight segments, densely re-checked.
+    """A colliding configuration on a path's straight segments, densely re-checked.
+
+    The first waypoint is checked first, then the configurations every
+    ``resolution`` along the segments coarse to fine (every 16th, then the ones
+    halfway between, and so on), so that a path that collides is found out after
+    a few checks; a free path costs the same checks in any order.
 
     Args:
         checker: the collision checker.
@@ -99,14 +117,19 @@ def first_invalid_step(
     p = np.atleast_2d(np.asarray(path, dtype=float))
     if not checker.is_valid(p[0]):
         return 0, p[0]
+    if p.shape[0] < 2:
+        return None
     steps = np.diff(p, axis=0)
     counts = np.maximum(1, np.ceil(np.linalg.norm(steps, axis=1) / resolution).astype(int))
-    for k in range(p.shape[0] - 1):
-        n = int(counts[k])
-        # every step of the segment at once; checked in order, the first hit returned
-        for q in p[k] + np.outer(np.arange(1, n + 1) / n, steps[k]):
-            if not checker.is_valid(q):
-                return k, q
+    segment = np.repeat(np.arange(counts.size), counts)
+    # the fraction of its segment at which each configuration lies, in (0, 1]
+    fraction = (np.arange(segment.size) - np.repeat(np.cumsum(counts) - counts, counts) + 1) / counts[segment]
+    qs = p[segment] + fraction[:, None] * steps[segment]
+    n = segment.size
+    order = np.concatenate([np.arange(15, n, 16)] + [np.arange(s // 2 - 1, n, s) for s in (16, 8, 4, 2)])
+    for k in order:
+        if not checker.is_valid(qs[k]):
+            return int(segment[k]), qs[k]
     return None
 
 

@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from bmmplan.geometry import FloatArray
-from bmmplan.motion.result import first_invalid_step
+from bmmplan.motion.result import invalid_step
 from bmmplan.robot.agents import AgentSet
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import NumericalIK
@@ -49,6 +49,6 @@ def lifted(
     up = np.asarray(result.q, dtype=float)
     if not robot.within_limits(up):
         return None
-    if first_invalid_step(checker, np.array([q, up]), resolution) is not None:
+    if invalid_step(checker, np.array([q, up]), resolution) is not None:
         return None
     return up

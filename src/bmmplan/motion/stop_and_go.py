@@ -54,7 +54,9 @@ def stop_and_go(path: FloatArray, vlim: FloatArray, alim: FloatArray, dt: float)
     return np.concatenate(times), np.vstack(pos), np.vstack(vel), np.vstack(acc)
 
 
-def _profiles(path: FloatArray, vlim: FloatArray, alim: FloatArray) -> list[tuple[float, float, float, float]]:
+def _profiles(
+    path: FloatArray, vlim: FloatArray, alim: FloatArray
+) -> list[tuple[float, float, float, float]]:
     """Each segment's trapezoid: ramp time, cruise time [s], acceleration of the path
     parameter [1/s^2] and duration [s], the fastest the limits of its moving joints allow."""
     out = []

@@ -205,7 +205,9 @@ def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSet
     if gridpoints.shape[0] > cfg.max_gridpoints:
         gridpoints = np.linspace(0.0, ss[-1], cfg.max_gridpoints)
     constraints = _constraints(tuple(vlim.tolist()), tuple(alim.tolist()))
-    solver = ta.TOPPRA(list(constraints), geometric, gridpoints=gridpoints, parametrizer="ParametrizeConstAccel")
+    solver = ta.TOPPRA(
+        list(constraints), geometric, gridpoints=gridpoints, parametrizer="ParametrizeConstAccel"
+    )
     with np.errstate(divide="ignore", invalid="ignore"):
         timed = solver.compute_trajectory(0.0, 0.0)
     if timed is None:
@@ -229,7 +231,8 @@ def _constraints(vlim: tuple[float, ...], alim: tuple[float, ...]) -> tuple[obje
     return (
         tc.JointVelocityConstraint(np.column_stack([np.negative(vlim), vlim])),
         tc.JointAccelerationConstraint(
-            np.column_stack([np.negative(alim), alim]), discretization_scheme=tc.DiscretizationType.Interpolation
+            np.column_stack([np.negative(alim), alim]),
+            discretization_scheme=tc.DiscretizationType.Interpolation,
         ),
     )
 

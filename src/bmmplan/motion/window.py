@@ -25,8 +25,8 @@ from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.transition import advance
 from bmmplan.geometry import FloatArray
 from bmmplan.motion.goals import GoalStatus, sample_goal
-from bmmplan.motion.p2p import P2PSettings, base_box, first_invalid_step, plan_p2p
-from bmmplan.motion.result import MotionResult, MotionStatus, Trajectory
+from bmmplan.motion.p2p import P2PSettings, base_box, plan_p2p
+from bmmplan.motion.result import MotionResult, MotionStatus, Trajectory, invalid_step, thinned
 from bmmplan.motion.retreat import lifted
 from bmmplan.motion.timing import TimingMethod, TimingSettings, time_parameterize
 from bmmplan.problem.model import Problem
@@ -382,7 +382,9 @@ class WindowPlanner:
             traj = timed.trajectory
             # stop-and-go follows the (checked) path exactly; a spline may cut its corners
             if timed.method is TimingMethod.TOPPRA:
-                hit = first_invalid_step(checker, traj.positions, self.settings.verify_resolution)
+                # the samples near rest lie far closer together than the resolution
+                res = self.settings.verify_resolution
+                hit = invalid_step(checker, thinned(traj.positions, res), res)
                 if hit is not None:
                     exact = dataclasses.replace(self.settings.timing, spline=False)
                     traj = time_parameterize(self.robot, path, exact).trajectory

@@ -77,6 +77,7 @@ def _margined(
 
 
 _REACH: dict[str, float] = {}
+_CLEAR_CACHE = 64  # keeping_clear's margins kept per checker
 
 
 def robot_reach(robot: Robot) -> float:
@@ -190,6 +191,9 @@ class CollisionChecker:
         if self.self_padding > padding:
             self._gap = self._gap_pairs()
         self.checks = 0
+        # keeping_clear's probes (by clearance) and margins (by clearance and exempt pairs)
+        self._probes: dict[float, tuple[list[int], pin.GeometryData]] = {}
+        self._clear: dict[tuple[float, frozenset[int]], tuple[pin.GeometryData, object]] = {}
 
     def keeping_clear(self, clearance: float, ends: Sequence[FloatArray] = ()) -> CollisionChecker:
         """This checker, but a robot link or held object must also stay ``clearance`` [m]
@@ -198,21 +202,32 @@ class CollisionChecker:
 
         For planning: a path kept clear of obstacles by a few millimetres at its
         checked configurations does not graze them between those checks either.
-        Shares this checker's geometry; counts its own checks.
+        Shares this checker's geometry, and with every other checker derived for the
+        same exempt pairs its margins and broad phase (use them one at a time);
+        counts its own checks.
         """
         other = copy.copy(self)
         gm = self.geometry
-        first, last = self._robot_count, self._robot_count + len(self.scene.obstacles)
-        world = [
-            k for k, p in enumerate(gm.collisionPairs) if first <= p.first < last or first <= p.second < last
-        ]
-        probe = _margined(gm, self.padding, world, clearance)
+        if clearance not in self._probes:
+            first, last = self._robot_count, self._robot_count + len(self.scene.obstacles)
+            world = [
+                k
+                for k, p in enumerate(gm.collisionPairs)
+                if first <= p.first < last or first <= p.second < last
+            ]
+            self._probes[clearance] = (world, _margined(gm, self.padding, world, clearance))
+        world, probe = self._probes[clearance]
         near_ends: set[int] = set()
         for q in ends:
             pin.computeCollisions(self.robot.model, self._data, gm, probe, np.asarray(q, dtype=float), False)
             near_ends |= {k for k in world if probe.collisionResults[k].isCollision()}
-        other._broad_data = _margined(gm, self.padding, [k for k in world if k not in near_ends], clearance)
-        other._broad = _broad_phase(self.robot.model, gm, other._broad_data)
+        key = (clearance, frozenset(near_ends))
+        if key not in self._clear:  # the margins and broad phase, built once per set of exempt pairs
+            if len(self._clear) >= _CLEAR_CACHE:
+                self._clear.clear()
+            margins = _margined(gm, self.padding, [k for k in world if k not in near_ends], clearance)
+            self._clear[key] = (margins, _broad_phase(self.robot.model, gm, margins))
+        other._broad_data, other._broad = self._clear[key]
         other._data = self.robot.model.createData()
         other.checks = 0
         return other

@@ -31,6 +31,7 @@ import itertools
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -205,21 +206,43 @@ def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSet
     if gridpoints.shape[0] > cfg.max_gridpoints:
         gridpoints = np.linspace(0.0, ss[-1], cfg.max_gridpoints)
     constraints = _constraints(tuple(vlim.tolist()), tuple(alim.tolist()))
-    solver = ta.TOPPRA(
-        list(constraints), geometric, gridpoints=gridpoints, parametrizer="ParametrizeConstAccel"
-    )
+    solver = ta.TOPPRA(list(constraints), geometric, gridpoints=gridpoints, solver_wrapper="seidel")
     with np.errstate(divide="ignore", invalid="ignore"):
-        timed = solver.compute_trajectory(0.0, 0.0)
-    if timed is None:
+        solver.compute_parameterization(0.0, 0.0)
+    data = solver.problem_data
+    if data.return_code != ta.ParameterizationReturnCode.Ok:
         return None
-    duration = float(timed.path_interval[1])
+    grid, sd = np.asarray(data.gridpoints, dtype=float), np.asarray(data.sd_vec, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # the time at each grid point: the parameter's rate changes linearly in time between them
+        ts = np.concatenate([[0.0], np.cumsum(2.0 * np.diff(grid) / (sd[:-1] + sd[1:]))])
+    duration = float(ts[-1])
     if not math.isfinite(duration) or duration <= 0.0:
         return None
     times = np.linspace(0.0, duration, max(2, math.ceil(duration / cfg.sample_dt) + 1))
-    pos, vel, acc = (np.atleast_2d(np.asarray(timed(times, k), dtype=float)) for k in (0, 1, 2))
+    pos, vel, acc = _constant_acceleration(geometric, grid, sd, ts, times)
     if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel)) and np.all(np.isfinite(acc))):
         return None
     return times, pos, vel, acc
+
+
+def _constant_acceleration(
+    path: Callable[..., FloatArray], grid: FloatArray, sd: FloatArray, ts: FloatArray, times: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Positions, velocities and accelerations at ``times`` along ``path`` (a geometric
+    path, ``path(s, order)``) whose parameter ``s`` accelerates constantly between the
+    grid points (rate ``sd`` there, reached at times ``ts``): TOPP-RA's constant-acceleration
+    parametrisation, evaluated at every sample at once (TOPP-RA's own evaluates
+    sample by sample, once per derivative order: a third of the timing's time)."""
+    us = 0.5 * np.diff(sd**2) / np.diff(grid)
+    k = np.clip(np.searchsorted(ts, times, side="right") - 1, 0, us.size - 1)
+    dt = times - ts[k]
+    s = grid[k] + dt * sd[k] + 0.5 * dt**2 * us[k]
+    v, u = sd[k] + dt * us[k], us[k]
+    pos = np.atleast_2d(np.asarray(path(s), dtype=float))
+    first = np.atleast_2d(np.asarray(path(s, 1), dtype=float))
+    second = np.atleast_2d(np.asarray(path(s, 2), dtype=float))
+    return pos, first * v[:, None], second * v[:, None] ** 2 + first * u[:, None]
 
 
 @functools.lru_cache(maxsize=64)

@@ -8,6 +8,7 @@ where things are means building a new checker (cheap: about a millisecond).
 from __future__ import annotations
 
 import copy
+import functools
 import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -183,7 +184,6 @@ class CollisionChecker:
             self._body.append(att.name)
         self.geometry = gm
         self._add_pairs()
-        self.geometry_data = _margined(gm, padding)
         self._broad_data = _margined(gm, padding)
         self._broad = _broad_phase(model, gm, self._broad_data)
         self._data = model.createData()
@@ -194,6 +194,11 @@ class CollisionChecker:
         # keeping_clear's probes (by clearance) and margins (by clearance and exempt pairs)
         self._probes: dict[float, tuple[list[int], pin.GeometryData]] = {}
         self._clear: dict[tuple[float, frozenset[int]], tuple[pin.GeometryData, object]] = {}
+
+    @functools.cached_property
+    def geometry_data(self) -> pin.GeometryData:
+        """Data for every pair, for the exact queries (pairs, distances): built when first asked for."""
+        return _margined(self.geometry, self.padding)
 
     def keeping_clear(self, clearance: float, ends: Sequence[FloatArray] = ()) -> CollisionChecker:
         """This checker, but a robot link or held object must also stay ``clearance`` [m]

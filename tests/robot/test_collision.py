@@ -218,3 +218,21 @@ def test_broad_phase_agrees_with_testing_every_pair(robot: Robot, padding: float
         verdicts.append(not hit)
         assert checker.is_valid(q) == (not hit)
     assert 20 < sum(verdicts) < 380  # both verdicts are exercised
+
+
+def test_with_self_padding_agrees_with_a_checker_built_with_it(robot: Robot) -> None:
+    """Deriving the self padding from a plain checker gives a freshly built one's verdicts."""
+    table = Obstacle("table", Box((0.8, 1.2, 0.75)), Pose.from_xyz_rpy(0.9, 0.0, 0.375))
+    plain = CollisionChecker(robot, Scene((table,)))
+    derived = plain.with_self_padding(0.05)
+    built = CollisionChecker(robot, Scene((table,)), self_padding=0.05)
+    rng = np.random.default_rng(5)
+    verdicts = []
+    for q in [crossed(robot)] + [
+        np.clip(robot.home + rng.normal(0.0, 0.8, robot.nq), robot.lower, robot.upper) for _ in range(300)
+    ]:
+        valid = derived.is_valid(q)
+        assert valid == built.is_valid(q)
+        verdicts.append((plain.is_valid(q), valid))
+    assert any(p and not d for p, d in verdicts)  # the padding matters somewhere
+    assert derived.checks == 301 and plain.checks == 301

@@ -218,9 +218,10 @@ class SpatialChecker:
         approach_set = self.robot.agent_set(frozenset(approach)) if held and approach else agent_set
         if approach:
             scene = state.scene(self.problem, self.robot, grasping=(task.object, frozenset(approach)))
-            checker = self.checkers.get(scene, state.attachments(self.problem))
             targets = {a: t for a, t in grip_targets(pre_pose, grips).items() if a in approach_set.agents}
-            result = self._ik(seed, approach_set, targets, checker)
+            attachments = state.attachments(self.problem)
+            # the checker is built only when the capability map does not rule the grip out
+            result = self._ik(seed, approach_set, targets, lambda: self.checkers.get(scene, attachments))
             if isinstance(result, PruneReason):
                 return SpatialOutcome(None, result)
             q_pre = result
@@ -497,25 +498,27 @@ class SpatialChecker:
         q: FloatArray,
         agent_set: AgentSet,
         targets: Mapping[Agent, Pose | pin.SE3],
-        checker: CollisionChecker,
+        world: CollisionChecker | Callable[[], CollisionChecker],
     ) -> FloatArray | PruneReason:
-        """A collision-free configuration reaching every target, or why there is none."""
-        if self.settings.goal_self_clearance > 0.0:
-            checker = self.checkers.strict(checker, self.settings.goal_self_clearance)
+        """A collision-free configuration reaching every target, or why there is none
+        (``world``: the checker, or a function that builds it)."""
         se3 = {a: t.to_se3() if isinstance(t, Pose) else t for a, t in targets.items()}
         arms = [a for a in se3 if a in agent_set.agents]
         closed_form = self.settings.closed_form and not agent_set.has_base and len(agent_set.arms) == 1
-        if closed_form and len(arms) == 1 and arms[0] in self.arm_ik:
-            arm = arms[0]
-            if self.settings.use_capability_map and arm in self.capability:
-                self.stats.capmap_queries += 1
-                _, index = self.capability[arm].query_world(q, [se3[arm]])
-                if float(index[0]) < self.settings.capmap_prune_below:
-                    return PruneReason(
-                        Rule.CAPABILITY_MAP,
-                        f"{arm.value} arm cannot reach the pose from here (reachability {float(index[0]):.2f})",
-                        Pose.from_se3(se3[arm]),
-                    )
+        arm = arms[0] if closed_form and len(arms) == 1 and arms[0] in self.arm_ik else None
+        if arm is not None and self.settings.use_capability_map and arm in self.capability:
+            self.stats.capmap_queries += 1
+            _, index = self.capability[arm].query_world(q, [se3[arm]])
+            if float(index[0]) < self.settings.capmap_prune_below:
+                return PruneReason(
+                    Rule.CAPABILITY_MAP,
+                    f"{arm.value} arm cannot reach the pose from here (reachability {float(index[0]):.2f})",
+                    Pose.from_se3(se3[arm]),
+                )
+        checker = world if isinstance(world, CollisionChecker) else world()
+        if self.settings.goal_self_clearance > 0.0:
+            checker = self.checkers.strict(checker, self.settings.goal_self_clearance)
+        if arm is not None:
             self.stats.closed_form_calls += 1
             result: IKResult = self.arm_ik[arm].solve(q, se3[arm], checker)
         else:

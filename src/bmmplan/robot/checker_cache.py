@@ -61,16 +61,7 @@ class CheckerCache:
         """``checker``'s scene and held objects, with ``self_padding`` [m] between different
         agents' links (keyed by ``checker``'s key: the scene is not hashed again)."""
         key = f"{self.key(checker)}|self {self_padding!r}"
-        return self._lookup(
-            key,
-            lambda: CollisionChecker(
-                self.robot,
-                checker.scene,
-                checker.attachments,
-                padding=self.padding,
-                self_padding=self_padding,
-            ),
-        )
+        return self._lookup(key, lambda: checker.with_self_padding(self_padding))
 
     def near(self, checker: CollisionChecker, lo: FloatArray, hi: FloatArray) -> CollisionChecker:
         """``checker`` with only the obstacles that the robot and what it holds can

@@ -237,6 +237,17 @@ class CollisionChecker:
         other.checks = 0
         return other
 
+    def with_self_padding(self, self_padding: float) -> CollisionChecker:
+        """This checker, with ``self_padding`` [m] between links of different agents
+        where larger than the padding: the same verdicts as a checker built with it.
+        Shares this checker's geometry and broad phase; counts its own checks."""
+        other = copy.copy(self)
+        other.self_padding = max(self.padding, self_padding)
+        other._gap = other._gap_pairs() if other.self_padding > self.padding else None
+        other._data = self.robot.model.createData()
+        other.checks = 0
+        return other
+
     def _gap_pairs(self) -> tuple[pin.GeometryModel, pin.GeometryData]:
         """The robot's own pairs between links of different agents, with ``self_padding``
         as their margin: checked apart, after the broad phase's exact verdict."""

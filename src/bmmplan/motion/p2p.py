@@ -276,10 +276,10 @@ def _state(space: ob.StateSpace, values: FloatArray) -> ob.State:
 
 
 def _validity(checker: CollisionChecker, q_full: FloatArray, idx: list[int]) -> Callable[[ob.State], bool]:
-    n = len(idx)
+    n, where = len(idx), np.asarray(idx)
 
     def valid(state: ob.State) -> bool:
-        q_full[idx] = [state[k] for k in range(n)]
+        q_full[where] = state[0:n]  # a slice of the state: a list, faster than element by element
         return checker.is_valid(q_full)
 
     return valid

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import math
 import time
 from collections import Counter
 from collections.abc import Callable, Mapping
@@ -42,6 +43,8 @@ if TYPE_CHECKING:
     from bmmplan.robot.capability import CapabilityMap
 
 logger = logging.getLogger(__name__)
+
+REACH_SAMPLE = 0.05  # [m] (and 0.5 rad) between the path poses the capability map is asked about
 
 
 @dataclass(frozen=True)
@@ -273,6 +276,10 @@ class SpatialChecker:
             if request is None:  # held still with the base staying: nothing moves
                 kf = KeyFrames(q0, q_pre, q_pre, grips, approach, pre_pose, post, q_pre[None, :])
                 return SpatialOutcome(kf, None)
+            unreachable = self._out_of_reach(agent_set, q_follow, request)
+            if unreachable is not None:  # the map rules the path out: nothing to follow
+                first = first or unreachable
+                continue
             self.stats.follow_calls += 1
             res = plan_constrained(
                 self.robot, checker, self.numeric, q_follow, agent_set, request, self.settings.constrained
@@ -284,6 +291,38 @@ class SpatialChecker:
                 Rule.CONSTRAINED, f"{task.motion.value} path: {res.message}", res.failed_pose
             )
         return SpatialOutcome(None, first)
+
+    def _out_of_reach(
+        self, agent_set: AgentSet, q: FloatArray, request: ConstrainedRequest
+    ) -> PruneReason | None:
+        """Why the capability map rules out following ``request`` from ``q`` with the base
+        standing (an arms-only set), or ``None``: each gripping arm's targets every
+        :data:`REACH_SAMPLE` along the path, past its start (``q`` reaches that already).
+
+        A path the arms cannot follow from where the base stands fails only after its
+        follower has halved its steps down to nothing (0.13-0.17 s for rod_from_box's
+        two-arm lift and carry); the map answers in microseconds.
+        """
+        if agent_set.has_base or request.base_key_frames or not self.settings.use_capability_map:
+            return None
+        length, turn = request.extent()
+        n = max(1, math.ceil(max(length / REACH_SAMPLE, turn / (10.0 * REACH_SAMPLE))))
+        fractions = np.arange(1, n + 1) / n
+        targets = [request.targets(float(f)) for f in fractions]
+        for arm, _ in request.grips:
+            if arm not in self.capability:
+                continue
+            self.stats.capmap_queries += 1
+            _, index = self.capability[arm].query_world(q, [t[arm] for t in targets])
+            worst = int(np.argmin(index))
+            if float(index[worst]) < self.settings.capmap_prune_below:
+                return PruneReason(
+                    Rule.CAPABILITY_MAP,
+                    f"the {arm.value} arm cannot follow the {request.kind.value} path from here "
+                    f"(reachability {float(index[worst]):.2f} at s = {fractions[worst]:.2f})",
+                    request.object_pose(float(fractions[worst])),
+                )
+        return None
 
     def _base_goals(
         self, task: TaskSpec, agent_set: AgentSet, q: FloatArray

@@ -147,7 +147,7 @@ class ConstrainedSettings:
     rotation_step: float = 0.1
     max_joint_step: float = 0.1
     path_tolerance: float = 5e-4
-    max_halvings: int = 8
+    max_halvings: int = 6
     resolution: float = 0.02
     step_tolerance: float = 1e-4
     start_tolerance: float = 1e-3

@@ -279,7 +279,13 @@ class NumericalIK:
         t0 = time.perf_counter()
         check_request(agents, targets)
         weight = self.settings.refine_base_weight
-        local = self.local.solve(np.asarray(q_seed, dtype=float), agents, targets, base_weight=weight)
+        local = self.local.solve(
+            np.asarray(q_seed, dtype=float),
+            agents,
+            targets,
+            max_iterations=self.settings.refine_iterations,
+            base_weight=weight,
+        )
         if local.converged:
             return _result(IKStatus.SUCCESS, local, IKStage.SEEDS, local.iterations, t0, 1)
         return _result(IKStatus.UNREACHABLE, local, IKStage.NONE, local.iterations, t0, 1)

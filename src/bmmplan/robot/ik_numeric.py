@@ -99,6 +99,10 @@ class IKSettings:
         collision_weight: weight of the collision residual against the pose residual.
         collision_activation: pairs closer than the checker's padding plus this [m] enter the cost.
         collision_iterations: iterations of the collision-aware solve.
+        refine_iterations: iterations of one :meth:`NumericalIK.refine` step (a warm
+            start a small step away: over the built-in scenarios, the steps that
+            converged took at most 25; a step of a path that cannot be followed ran
+            to ``max_iterations``, up to nine times per failed path).
         refine_base_weight: in :meth:`NumericalIK.refine` (following a path), a base
             step costs this much more than an arm step, so the arms absorb small
             motions and the base moves when they must.
@@ -116,6 +120,7 @@ class IKSettings:
     collision_weight: float = 2.0
     collision_activation: float = 0.03
     collision_iterations: int = 120
+    refine_iterations: int = 30
     refine_base_weight: float = 1.0
     base_radius: float = 1.0
     seed: int = 0

@@ -25,10 +25,7 @@ Samples = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
 
 def stop_and_go_duration(path: FloatArray, vlim: FloatArray, alim: FloatArray) -> float:
     """The duration [s] of :func:`stop_and_go` along ``path``, without sampling it."""
-    t_end = 0.0
-    for _, _, _, total in _profiles(path, vlim, alim):
-        t_end += total
-    return t_end
+    return sum(total for *_, total in _profiles(path, vlim, alim))
 
 
 def stop_and_go(path: FloatArray, vlim: FloatArray, alim: FloatArray, dt: float) -> Samples:

@@ -211,7 +211,7 @@ class CollisionChecker:
         same exempt pairs its margins and broad phase (use them one at a time);
         counts its own checks.
         """
-        other = copy.copy(self)
+        other = self._derived()
         gm = self.geometry
         if clearance not in self._probes:
             first, last = self._robot_count, self._robot_count + len(self.scene.obstacles)
@@ -233,17 +233,20 @@ class CollisionChecker:
             margins = _margined(gm, self.padding, [k for k in world if k not in near_ends], clearance)
             self._clear[key] = (margins, _broad_phase(self.robot.model, gm, margins))
         other._broad_data, other._broad = self._clear[key]
-        other._data = self.robot.model.createData()
-        other.checks = 0
         return other
 
     def with_self_padding(self, self_padding: float) -> CollisionChecker:
         """This checker, with ``self_padding`` [m] between links of different agents
         where larger than the padding: the same verdicts as a checker built with it.
         Shares this checker's geometry and broad phase; counts its own checks."""
-        other = copy.copy(self)
+        other = self._derived()
         other.self_padding = max(self.padding, self_padding)
         other._gap = other._gap_pairs() if other.self_padding > self.padding else None
+        return other
+
+    def _derived(self) -> CollisionChecker:
+        """A shallow copy with kinematics data and a check count of its own."""
+        other = copy.copy(self)
         other._data = self.robot.model.createData()
         other.checks = 0
         return other

@@ -57,14 +57,30 @@ def test_joints_that_do_not_move_stay_constant(robot: Robot) -> None:
     assert np.all(traj.velocities[:, still] == 0.0) and np.all(traj.accelerations[:, still] == 0.0)
 
 
-def test_straight_move_of_one_joint_matches_the_trapezoid(robot: Robot) -> None:
-    """A single joint moved 2 rad takes the trapezoidal time d / v + v / a, within 3 %."""
+def test_straight_move_of_one_joint_takes_the_trapezoid_time(robot: Robot) -> None:
+    """A single joint moved 2 rad takes the trapezoidal time d / v + v / a."""
     i = robot.index_of("left_joint_4")
     path = np.repeat(robot.home[None, :], 2, axis=0)
     path[1, i] = path[0, i] + 2.0 if path[0, i] + 2.0 <= robot.upper[i] else path[0, i] - 2.0
     v, a = robot.velocity_limit[i], robot.acceleration_limit[i]
     res = time_parameterize(robot, path)
-    assert res.duration == pytest.approx(2.0 / v + v / a, rel=0.03)
+    assert res.duration == pytest.approx(2.0 / v + v / a, rel=1e-9)
+
+
+@pytest.mark.parametrize(("seed", "agents"), [(0, "left"), (1, "right+base"), (2, "left+right+base")])
+def test_one_straight_segment_is_timed_at_least_as_fast_as_toppra_times_it(
+    robot: Robot, seed: int, agents: str
+) -> None:
+    """A two-point path goes stop-and-go (the trapezoid is time-optimal on a line): TOPP-RA,
+    timing the same line with points along it, is no faster."""
+    two = random_path(robot, np.random.default_rng(seed), agents, 2)
+    along = two[0] + np.linspace(0.0, 1.0, 9)[:, None] * (two[1] - two[0])
+    res, toppra = time_parameterize(robot, two), time_parameterize(robot, along)
+    assert res.status is TimingStatus.SUCCESS and res.method is TimingMethod.STOP_AND_GO
+    assert toppra.method is TimingMethod.TOPPRA
+    assert res.duration <= toppra.duration
+    v, a = limit_ratios(robot, res.trajectory)
+    assert v <= 1 + TOL and a <= 1 + TOL
 
 
 def test_toppra_is_never_slower_than_stopping_at_each_waypoint(robot: Robot) -> None:

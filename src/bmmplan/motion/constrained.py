@@ -21,6 +21,7 @@ the path and at which object pose it failed, with the part that was followed.
 from __future__ import annotations
 
 import enum
+import functools
 import itertools
 import logging
 import math
@@ -95,21 +96,42 @@ class ConstrainedRequest:
 
     def object_pose(self, s: float) -> Pose:
         """The object's world pose at the path parameter ``s`` in [0, 1]."""
-        return _along(self.key_frames, _pose_weights(self.key_frames), s, interpolate)
+        return _along(self.key_frames, self._object_edges, s, interpolate)
 
     def base_at(self, s: float) -> FloatArray:
         """The prescribed base (x, y, yaw) at ``s``, shape (3,) (only with base key frames)."""
-        frames = [np.asarray(b, dtype=float) for b in self.base_key_frames]
-        weights = [
-            float(np.linalg.norm(b[:2] - a[:2]) + 0.5 * abs(b[2] - a[2]))
-            for a, b in itertools.pairwise(frames)
-        ]
-        return np.asarray(_along(frames, weights, s, lambda a, b, u: a + u * (b - a)), dtype=float)
+        frames = self._base_frames
+        return np.asarray(_along(frames, self._base_edges, s, lambda a, b, u: a + u * (b - a)), dtype=float)
+
+    # The follower asks for poses a few hundred times per path: the segments' sizes
+    # are worked out once (a frozen dataclass keeps its cached values in its __dict__).
+
+    @functools.cached_property
+    def _object_edges(self) -> FloatArray:
+        return _edges(_pose_weights(self.key_frames))
+
+    @functools.cached_property
+    def _grips_se3(self) -> tuple[tuple[Agent, pin.SE3], ...]:
+        return tuple((arm, grip.to_se3()) for arm, grip in self.grips)
+
+    @functools.cached_property
+    def _base_frames(self) -> list[FloatArray]:
+        return [np.asarray(b, dtype=float) for b in self.base_key_frames]
+
+    @functools.cached_property
+    def _base_edges(self) -> FloatArray:
+        frames = self._base_frames
+        return _edges(
+            [
+                float(np.linalg.norm(b[:2] - a[:2]) + 0.5 * abs(b[2] - a[2]))
+                for a, b in itertools.pairwise(frames)
+            ]
+        )
 
     def targets(self, s: float) -> dict[Agent, pin.SE3]:
         """Each holding arm's end-effector world pose at ``s``."""
-        obj = self.object_pose(s)
-        return {arm: (obj * grip).to_se3() for arm, grip in self.grips}
+        obj = self.object_pose(s).to_se3()
+        return {arm: obj * grip for arm, grip in self._grips_se3}
 
     def extent(self) -> tuple[float, float]:
         """Distance travelled [m] and angle turned [rad], object and base together."""
@@ -353,13 +375,18 @@ def _pose_weights(frames: Sequence[Pose]) -> list[float]:
     return out
 
 
-def _along(frames: Sequence[T], weights: Sequence[float], s: float, mix: Callable[[T, T, float], T]) -> T:
-    """The point at ``s`` in [0, 1] of a piecewise path, segments sized by ``weights``."""
-    if len(frames) == 1:
-        return frames[0]
+def _edges(weights: Sequence[float]) -> FloatArray:
+    """Where each segment of a piecewise path starts and ends in [0, 1], segments
+    sized by ``weights`` (all alike when they sum to zero), shape (len + 1,)."""
     w = np.asarray(weights, dtype=float)
     w = w if float(np.sum(w)) > 1e-12 else np.ones_like(w)
-    edges = np.concatenate([[0.0], np.cumsum(w) / np.sum(w)])
+    return np.concatenate([[0.0], np.cumsum(w) / np.sum(w)])
+
+
+def _along(frames: Sequence[T], edges: FloatArray, s: float, mix: Callable[[T, T, float], T]) -> T:
+    """The point at ``s`` in [0, 1] of a piecewise path whose segments span ``edges`` (see :func:`_edges`)."""
+    if len(frames) == 1:
+        return frames[0]
     k = int(np.clip(np.searchsorted(edges, s, side="right") - 1, 0, len(frames) - 2))
     u = 0.0 if edges[k + 1] <= edges[k] else (min(max(s, 0.0), 1.0) - edges[k]) / (edges[k + 1] - edges[k])
     return mix(frames[k], frames[k + 1], float(min(max(u, 0.0), 1.0)))

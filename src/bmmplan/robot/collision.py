@@ -46,6 +46,48 @@ def robot_geometry(robot: Robot) -> pin.GeometryModel:
     return _ROBOT_GEOMETRY[key]
 
 
+_SELF_PAIRS: dict[str, tuple[tuple[int, int], ...]] = {}
+
+
+def _self_pairs(robot: Robot) -> tuple[tuple[int, int], ...]:
+    """The robot's own body pairs that are checked, by geometry index: every pair of
+    bodies on different joints, less the robot's disabled pairs (worked out once per model)."""
+    key = robot.model_hash
+    if key not in _SELF_PAIRS:
+        model, gm = robot.model, robot_geometry(robot)
+        name = [model.frames[g.parentFrame].name for g in gm.geometryObjects]
+        joint_of = [g.parentJoint for g in gm.geometryObjects]
+        disabled = {frozenset(p) for p in robot.disabled_pairs}
+        _SELF_PAIRS[key] = tuple(
+            (i, j)
+            for i, j in combinations(range(gm.ngeoms), 2)
+            if joint_of[i] != joint_of[j] and frozenset((name[i], name[j])) not in disabled
+        )
+    return _SELF_PAIRS[key]
+
+
+_GAPS: dict[tuple[str, float], tuple[pin.GeometryModel, pin.GeometryData]] = {}
+
+
+def _gap_pairs(robot: Robot, self_padding: float) -> tuple[pin.GeometryModel, pin.GeometryData]:
+    """The robot's own pairs between links of different agents (one arm and the other,
+    an arm and the base), with ``self_padding`` [m] as their margin: checked apart,
+    after the broad phase's exact verdict. Built once per model and margin and shared
+    by every checker (the data is scratch space: use the checkers one at a time)."""
+    key = (robot.model_hash, self_padding)
+    if key not in _GAPS:
+        model, gm = robot.model, robot_geometry(robot)
+        by_q = {i: agent for agent in Agent for i in robot.indices(agent)}
+        agent_of = [by_q.get(model.joints[g.parentJoint].idx_q) for g in gm.geometryObjects]
+        gap = gm.copy()
+        for i, j in _self_pairs(robot):
+            a, b = agent_of[i], agent_of[j]
+            if a is not None and b is not None and a != b:
+                gap.addCollisionPair(pin.CollisionPair(i, j))
+        _GAPS[key] = (gap, _margined(gap, self_padding))
+    return _GAPS[key]
+
+
 NAIVE_BROAD_PHASE_MAX = 100
 """Up to this many bodies, the broad phase tests every pair of bounding boxes."""
 
@@ -70,8 +112,9 @@ def _margined(
     """Geometry data whose pairs count as colliding within ``padding`` [m], the pairs
     ``wider`` (by index) within ``padding + extra``."""
     data = pin.GeometryData(gm)
-    for req in data.collisionRequests:
-        req.security_margin = padding
+    if padding != 0.0:  # coal's default margin is 0: no need to set it pair by pair
+        for req in data.collisionRequests:
+            req.security_margin = padding
     for k in wider:
         data.collisionRequests[k].security_margin = padding + extra
     return data
@@ -189,7 +232,7 @@ class CollisionChecker:
         self._data = model.createData()
         self._gap: tuple[pin.GeometryModel, pin.GeometryData] | None = None
         if self.self_padding > padding:
-            self._gap = self._gap_pairs()
+            self._gap = _gap_pairs(robot, self.self_padding)
         self.checks = 0
         # keeping_clear's probes (by clearance) and margins (by clearance and exempt pairs)
         self._probes: dict[float, tuple[list[int], pin.GeometryData]] = {}
@@ -241,7 +284,7 @@ class CollisionChecker:
         Shares this checker's geometry and broad phase; counts its own checks."""
         other = self._derived()
         other.self_padding = max(self.padding, self_padding)
-        other._gap = other._gap_pairs() if other.self_padding > self.padding else None
+        other._gap = _gap_pairs(self.robot, other.self_padding) if other.self_padding > self.padding else None
         return other
 
     def _derived(self) -> CollisionChecker:
@@ -251,42 +294,12 @@ class CollisionChecker:
         other.checks = 0
         return other
 
-    def _gap_pairs(self) -> tuple[pin.GeometryModel, pin.GeometryData]:
-        """The robot's own pairs between links of different agents, with ``self_padding``
-        as their margin: checked apart, after the broad phase's exact verdict."""
-        agent_of = self._agents_of_robot_bodies()
-        gap = robot_geometry(self.robot).copy()
-        for pair in self.geometry.collisionPairs:
-            a, b = agent_of.get(pair.first), agent_of.get(pair.second)
-            if a is not None and b is not None and a != b:
-                gap.addCollisionPair(pin.CollisionPair(pair.first, pair.second))
-        data = pin.GeometryData(gap)
-        for req in data.collisionRequests:
-            req.security_margin = self.self_padding
-        return gap, data
-
-    def _agents_of_robot_bodies(self) -> dict[int, Agent]:
-        """The agent that moves each robot geometry, by geometry index."""
-        model = self.robot.model
-        by_q = {i: agent for agent in Agent for i in self.robot.indices(agent)}
-        out: dict[int, Agent] = {}
-        for g, geom in enumerate(self.geometry.geometryObjects[: self._robot_count]):
-            agent = by_q.get(model.joints[geom.parentJoint].idx_q)
-            if agent is not None:
-                out[g] = agent
-        return out
-
     def _add_pairs(self) -> None:
         robot, gm = self.robot, self.geometry
         n_robot = self._robot_count
         n_obs = len(self.scene.obstacles)
-        disabled = {frozenset(p) for p in robot.disabled_pairs}
         allowed = self.scene.allowed_contacts
-        joint_of = [g.parentJoint for g in gm.geometryObjects]
-        for i, j in combinations(range(n_robot), 2):
-            a, b = self._body[i], self._body[j]
-            if joint_of[i] == joint_of[j] or frozenset((a, b)) in disabled:
-                continue
+        for i, j in _self_pairs(robot):
             gm.addCollisionPair(pin.CollisionPair(i, j))
         for i in range(n_robot):
             for k in range(n_obs):

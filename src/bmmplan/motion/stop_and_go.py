@@ -25,7 +25,7 @@ Samples = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
 
 def stop_and_go_duration(path: FloatArray, vlim: FloatArray, alim: FloatArray) -> float:
     """The duration [s] of :func:`stop_and_go` along ``path``, without sampling it."""
-    return sum(total for *_, total in _profiles(path, vlim, alim))
+    return float(sum(_profiles(path, vlim, alim)[3].tolist()))  # in order, as the samples add up
 
 
 def stop_and_go(path: FloatArray, vlim: FloatArray, alim: FloatArray, dt: float) -> Samples:
@@ -37,9 +37,8 @@ def stop_and_go(path: FloatArray, vlim: FloatArray, alim: FloatArray, dt: float)
         [np.zeros((1, path.shape[1]))],
     )
     t_end = 0.0
-    for (a, b), (t_acc, t_cruise, a_max, total) in zip(
-        itertools.pairwise(path), _profiles(path, vlim, alim), strict=True
-    ):
+    profiles = zip(*(x.tolist() for x in _profiles(path, vlim, alim)), strict=True)
+    for (a, b), (t_acc, t_cruise, a_max, total) in zip(itertools.pairwise(path), profiles, strict=True):
         d = b - a
         t = np.linspace(0.0, total, max(2, math.ceil(total / dt) + 1))[1:]
         s, sd, sdd = _trapezoid(t, t_acc, t_cruise, a_max)
@@ -53,19 +52,18 @@ def stop_and_go(path: FloatArray, vlim: FloatArray, alim: FloatArray, dt: float)
 
 def _profiles(
     path: FloatArray, vlim: FloatArray, alim: FloatArray
-) -> list[tuple[float, float, float, float]]:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Each segment's trapezoid: ramp time, cruise time [s], acceleration of the path
-    parameter [1/s^2] and duration [s], the fastest the limits of its moving joints allow."""
-    out = []
-    for a, b in itertools.pairwise(path):
-        d = np.abs(b - a)
-        moved = d > SAME
-        v_max = float(np.min(vlim[moved] / d[moved]))
-        a_max = float(np.min(alim[moved] / d[moved]))
-        t_acc = min(v_max / a_max, math.sqrt(1.0 / a_max))
-        t_cruise = max(0.0, (1.0 - a_max * t_acc**2) / (a_max * t_acc))
-        out.append((t_acc, t_cruise, a_max, 2.0 * t_acc + t_cruise))
-    return out
+    parameter [1/s^2] and duration [s], the fastest the limits of its moving joints
+    allow, shape (m - 1,) each (every segment moves some joint by more than :data:`SAME`)."""
+    d = np.abs(np.diff(path, axis=0))
+    moved = d > SAME
+    with np.errstate(divide="ignore"):
+        v_max = np.min(np.where(moved, vlim / d, np.inf), axis=1)
+        a_max = np.min(np.where(moved, alim / d, np.inf), axis=1)
+    t_acc = np.minimum(v_max / a_max, np.sqrt(1.0 / a_max))
+    t_cruise = np.maximum(0.0, (1.0 - a_max * t_acc**2) / (a_max * t_acc))
+    return t_acc, t_cruise, a_max, 2.0 * t_acc + t_cruise
 
 
 def _trapezoid(t: FloatArray, t_acc: float, t_cruise: float, a_max: float) -> tuple[FloatArray, ...]:

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import enum
 import functools
-import itertools
 import logging
 import math
 import time
@@ -194,11 +193,11 @@ def _full(robot: Robot, path: FloatArray, moving: npt.NDArray[np.intp], samples:
 
 def _densify(path: FloatArray, spacing: float) -> FloatArray:
     """Subdivide each segment evenly so that no two consecutive points are more than ``spacing`` apart."""
-    out = [path[:1]]
-    for a, b in itertools.pairwise(path):
-        n = max(1, math.ceil(float(np.linalg.norm(b - a)) / spacing))
-        out.append(a + np.outer(np.arange(1, n + 1) / n, b - a))
-    return np.vstack(out)
+    steps = np.diff(path, axis=0)
+    counts = np.maximum(1, np.ceil(np.linalg.norm(steps, axis=1) / spacing).astype(int))
+    segment = np.repeat(np.arange(counts.size), counts)
+    k = np.arange(segment.size) - np.repeat(np.cumsum(counts) - counts, counts) + 1  # 1 .. n per segment
+    return np.vstack([path[:1], path[segment] + (k / counts[segment])[:, None] * steps[segment]])
 
 
 def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSettings) -> Samples | None:

@@ -161,8 +161,7 @@ def test_a_path_that_grazes_between_checks_is_planned_again_finer(
     robot: Robot, checker: CollisionChecker, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """When the path found collides on the dense re-check, the search runs once more,
-    checking its segments more finely (four times, but no finer than the re-check),
-    and that path is returned."""
+    checking its segments four times finer, and that path is returned."""
     real = p2p._solve
     resolutions: list[float] = []
 
@@ -176,8 +175,7 @@ def test_a_path_that_grazes_between_checks_is_planned_again_finer(
     monkeypatch.setattr(p2p, "_solve", first_grazes)
     agents = robot.agent_set_by_name("left")
     res = plan_p2p(robot, checker, robot.home, left_goal(robot), agents, FAST, np.random.default_rng(0))
-    finer = max(FAST.verify_resolution, FAST.resolution * FAST.refine_factor)  # no finer than the re-check
-    assert res.ok and resolutions == [FAST.resolution, finer] and finer < FAST.resolution
+    assert res.ok and resolutions == [FAST.resolution, FAST.resolution * FAST.refine_factor]
     assert invalid_step(checker, res.path, FAST.verify_resolution) is None
     resolutions.clear()
     once = dataclasses.replace(FAST, refine_factor=1.0)  # no finer search: the failure stands

@@ -75,4 +75,4 @@ def test_a_spent_budget_gets_a_second_try_between_lifted_ends(
     assert np.array_equal(res.path[0], q0) and np.array_equal(res.path[-1], q1)
     lift = robot.ee_pose(calls[1], Agent.LEFT).translation - robot.ee_pose(q0, Agent.LEFT).translation
     assert np.allclose(lift, [0.0, 0.0, planner.settings.retreat_lift], atol=1e-4)
-    assert invalid_step(checker, res.path, planner.settings.p2p.verify_resolution) is None
+    assert invalid_step(checker, res.path, 0.005) is None

@@ -69,11 +69,7 @@ class P2PSettings:
             after the shortcuts (0: none); rounder corners time faster.
         resolution: longest joint-space step between the configurations OMPL checks
             on a straight segment, Euclidean over the moving joints [rad, m].
-        verify_resolution: the same for the final re-check of the returned path [rad, m]:
-            1 cm, no coarser than the validator's 0.01 rad between checked configurations
-            of any joint (with the clearance kept, every plan of the built-in scenarios
-            and generated networks passed the validator at 1 cm as at 5 mm, for 20 %
-            fewer checks).
+        verify_resolution: the same for the final re-check of the returned path [rad, m].
         base_margin: the base's x, y sampling box extends this far beyond the
             start and goal [m].
         try_direct: first check the straight segment from start to goal and
@@ -94,7 +90,7 @@ class P2PSettings:
     simplify: bool = True
     smooth_steps: int = 4
     resolution: float = 0.02
-    verify_resolution: float = 0.01
+    verify_resolution: float = 0.005
     base_margin: float = 1.0
     try_direct: bool = True
     clearance: float = 0.001

@@ -79,7 +79,7 @@ class WindowPlan:
 
 def _p2p_defaults() -> P2PSettings:
     # Plan at 5 cm / 0.05 rad steps: the planner re-checks its final path at
-    # 1 cm, so the coarser search only saves collision checks (about 1.7x faster).
+    # 5 mm, so the coarser search only saves collision checks (about 1.7x faster).
     # At most 40,000 collision checks per moving agent (about 1 s here; an arm
     # reaching past the other arm and a held object took 2.5 s at 1 s per agent),
     # with 3 s per agent (3 : 6 : 9 s) as a backstop on a busy machine.

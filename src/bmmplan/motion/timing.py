@@ -14,8 +14,9 @@ segment) and the faster of the two is kept: TOPP-RA wins on dense, smooth paths
 (constrained motions, OMPL paths after B-spline smoothing), stop-and-go on a few
 straight segments. A single straight segment is timed stop-and-go without asking
 TOPP-RA: along a line from rest to rest the trapezoid is time-optimal (over the
-built-in scenarios TOPP-RA never beat it on one, in 52 of 52). When TOPP-RA fails (a degenerate path, a solver error) the
-stop-and-go profile is used: timing never raises on a well-formed path.
+built-in scenarios TOPP-RA never beat it on one, in 52 of 52). When TOPP-RA fails
+(a degenerate path, a solver error) the stop-and-go profile is used: timing never
+raises on a well-formed path.
 
 The spline must also stay within the joint limits, which TOPP-RA does not know
 of: next to a path that runs along a limit (IK solutions clamped to it) it can

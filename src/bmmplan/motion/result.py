@@ -95,6 +95,19 @@ def thinned(path: FloatArray, spacing: float) -> FloatArray:
     return p[keep]
 
 
+def subdivided(path: FloatArray, spacing: float) -> tuple[np.ndarray, FloatArray]:
+    """Each straight segment of ``path`` (m, n) cut evenly into pieces no longer than
+    ``spacing`` [rad, m]: the segment index of every cut point and the points, the
+    end of each segment included and the path's first point left out, shape (k, n)."""
+    p = np.atleast_2d(np.asarray(path, dtype=float))
+    steps = np.diff(p, axis=0)
+    counts = np.maximum(1, np.ceil(np.linalg.norm(steps, axis=1) / spacing).astype(int))
+    segment = np.repeat(np.arange(counts.size), counts)
+    # the fraction of its segment at which each point lies, in (0, 1]
+    fraction = (np.arange(segment.size) - np.repeat(np.cumsum(counts) - counts, counts) + 1) / counts[segment]
+    return segment, p[segment] + fraction[:, None] * steps[segment]
+
+
 def invalid_step(
     checker: CollisionChecker, path: FloatArray, resolution: float
 ) -> tuple[int, FloatArray] | None:
@@ -119,12 +132,7 @@ def invalid_step(
         return 0, p[0]
     if p.shape[0] < 2:
         return None
-    steps = np.diff(p, axis=0)
-    counts = np.maximum(1, np.ceil(np.linalg.norm(steps, axis=1) / resolution).astype(int))
-    segment = np.repeat(np.arange(counts.size), counts)
-    # the fraction of its segment at which each configuration lies, in (0, 1]
-    fraction = (np.arange(segment.size) - np.repeat(np.cumsum(counts) - counts, counts) + 1) / counts[segment]
-    qs = p[segment] + fraction[:, None] * steps[segment]
+    segment, qs = subdivided(p, resolution)
     n = segment.size
     order = np.concatenate([np.arange(15, n, 16)] + [np.arange(s // 2 - 1, n, s) for s in (16, 8, 4, 2)])
     for k in order:

@@ -41,7 +41,7 @@ import numpy.typing as npt
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
-from bmmplan.motion.result import Trajectory, hold, limit_ratios
+from bmmplan.motion.result import Trajectory, hold, limit_ratios, subdivided
 from bmmplan.motion.stop_and_go import SAME, Samples, stop_and_go, stop_and_go_duration
 from bmmplan.robot.robot import Robot
 
@@ -194,11 +194,7 @@ def _full(robot: Robot, path: FloatArray, moving: npt.NDArray[np.intp], samples:
 
 def _densify(path: FloatArray, spacing: float) -> FloatArray:
     """Subdivide each segment evenly so that no two consecutive points are more than ``spacing`` apart."""
-    steps = np.diff(path, axis=0)
-    counts = np.maximum(1, np.ceil(np.linalg.norm(steps, axis=1) / spacing).astype(int))
-    segment = np.repeat(np.arange(counts.size), counts)
-    k = np.arange(segment.size) - np.repeat(np.cumsum(counts) - counts, counts) + 1  # 1 .. n per segment
-    return np.vstack([path[:1], path[segment] + (k / counts[segment])[:, None] * steps[segment]])
+    return np.vstack([path[:1], subdivided(path, spacing)[1]])
 
 
 def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSettings) -> Samples | None:

@@ -11,7 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 from bmmplan.cli import app
-from bmmplan.cli_solve import resolve_problem
+from bmmplan.cli.solve import resolve_problem
 from bmmplan.problem.model import Problem
 from bmmplan.robot.robot import Robot
 

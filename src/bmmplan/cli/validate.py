@@ -9,6 +9,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
+from bmmplan.cli.common import console, fail
 from bmmplan.errors import BmmplanError
 
 
@@ -29,7 +30,6 @@ def validate(
     Exit 0 when the plan is valid, 1 with every violation listed, 2 when the
     solution or problem cannot be read.
     """
-    from bmmplan.cli import _error_line, console
     from bmmplan.validation import validate as run_validation
     from bmmplan.validation.resolve import load_problem_spec
 
@@ -42,7 +42,7 @@ def validate(
         prob = load_problem_spec(problem) if problem is not None else None
         report = run_validation(path, prob)
     except BmmplanError as exc:
-        raise _error_line(str(exc)) from None
+        raise fail(str(exc)) from None
     families = len(report.families)
     summary = (
         f"{len(report.checks)} checks in {families} families, {report.samples} samples, "

@@ -15,6 +15,7 @@ from rich.table import Table
 from rich.text import Text
 
 from bmmplan.api import resolve_problem, robot_for
+from bmmplan.cli.common import console, fail
 from bmmplan.errors import BmmplanError
 from bmmplan.problem.model import Problem
 from bmmplan.robot.robot import Robot
@@ -36,7 +37,6 @@ class ModeChoice(enum.StrEnum):
 
 def scenarios() -> None:
     """List the built-in scenarios: their names, then a short description of each."""
-    from bmmplan.cli import console
 
     names = scenario_names()
     for name in names:
@@ -68,7 +68,6 @@ def solve(
     ] = False,
 ) -> None:
     """Assign agents, sequence the tasks and plan every agent's trajectory."""
-    from bmmplan.cli import console, fail
 
     if time_limit <= 0:
         raise fail(f"--time-limit: expected a positive number of seconds, got {time_limit}")
@@ -141,7 +140,6 @@ def _write(
 
 
 def _report(result: SearchResult, paths: list[Path]) -> None:
-    from bmmplan.cli import console
 
     st = result.stats
     if result.plan is not None:

@@ -13,6 +13,7 @@ from rich.markup import escape
 from rich.progress import BarColumn, Progress, TaskID, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from bmmplan.cli.common import console, fail, load_robot
 from bmmplan.errors import BmmplanError
 from bmmplan.robot.agents import ARMS, Agent
 from bmmplan.robot.capability import CapabilityMap, cache_dir
@@ -37,7 +38,6 @@ def build(
     force: Annotated[bool, typer.Option(help="Rebuild even when a cached map matches.")] = False,
 ) -> None:
     """Build the default capability map of an arm (or both) into the cache."""
-    from bmmplan.cli import console, fail, load_robot
 
     try:
         rob = load_robot(robot)
@@ -70,7 +70,6 @@ def build(
 @capmap_app.command("info")
 def info() -> None:
     """List the cached capability maps."""
-    from bmmplan.cli import console
 
     folder = cache_dir()
     files = sorted(folder.glob("capmap-*.npz")) if folder.is_dir() else []

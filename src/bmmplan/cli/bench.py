@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 from rich.markup import escape
 
+from bmmplan.cli.common import console, fail
 from bmmplan.errors import BmmplanError
 
 if TYPE_CHECKING:
@@ -73,7 +74,6 @@ def bench(
 ) -> None:
     """Benchmark full vs baseline vs oracle (the paper's Table II), and optionally the scaling."""
     from bmmplan.bench.suite import run_suite
-    from bmmplan.cli import fail
 
     try:
         table_settings = (
@@ -126,7 +126,6 @@ def _scaling_settings(sizes: str, limit: float, capmap: bool) -> ScalingSettings
 
 
 def _print_run(record: RunRecord) -> None:
-    from bmmplan.cli import console
 
     cost = f", plan {record.cost_s:.1f} s" if record.cost_s is not None else ""
     console.print(
@@ -140,7 +139,6 @@ def _print_run(record: RunRecord) -> None:
 
 
 def _print_size(point: ScalingPoint) -> None:
-    from bmmplan.cli import console
 
     console.print(
         f"scaling {point.tasks:>3} tasks: {'solved' if point.solved else point.search_status:<8} "
@@ -153,7 +151,6 @@ def _summary(data: dict[str, Any], out: Path) -> None:
     from rich.table import Table
 
     from bmmplan.bench.report import MODE_ORDER
-    from bmmplan.cli import console
 
     if data["scenarios"]:
         table = Table(title="time to the first valid plan: median (min-max) over seeds")

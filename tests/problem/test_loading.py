@@ -171,7 +171,8 @@ def test_json_schema_describes_the_format() -> None:
     """The JSON Schema names every top-level key, requires tasks and forbids unknown keys."""
     schema = problem_json_schema()
     assert set(schema["properties"]) == {
-        "name", "description", "robot", "start", "scene", "objects", "tasks", "relations", "allowed_contacts",
+        "name", "description", "robot", "start", "defaults", "scene", "objects", "tasks", "relations",
+        "allowed_contacts",
     }  # fmt: skip
     assert schema["required"] == ["tasks"]
     assert schema["additionalProperties"] is False

@@ -5,6 +5,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, field
 
+from bmmplan.assignment.handling import StraightMove
 from bmmplan.assignment.state import WorldState
 from bmmplan.geometry import FloatArray, Pose
 from bmmplan.problem.model import Grasp
@@ -34,6 +35,7 @@ class Rule(enum.Enum):
     IK = "ik"  # no IK solution within the joint limits
     COLLISION = "collision"  # IK solutions exist but all collide
     CONSTRAINED = "constrained"  # the object's prescribed path cannot be followed
+    HANDLING = "pick/place"  # a straight approach, lift, place or retreat cannot be followed
     MOTION = "motion"  # the motion planner failed on the branch
 
 
@@ -71,6 +73,13 @@ class KeyFrames:
             reached point to point from ``q_pre`` before the straight lines.
         approach_agents: the agents moving during the approach, when fewer than
             the node's set (arms reaching for an object others already hold).
+        q_pregrasp: where the free motion to the object ends: every approaching
+            arm at its pre-grasp (``None`` when nothing approaches).
+        approaches: the straight moves onto the grasps, in order, ending at ``q_pre``.
+        lift: the straight lift of the object off its support, from ``q_pre``.
+        place: the straight descent onto the support, ending at ``q_post``.
+        retreats: the straight moves back from what the task let go of, from
+            ``q_post`` (set once the world after the task is known).
     """
 
     q_start: FloatArray
@@ -83,6 +92,26 @@ class KeyFrames:
     path: FloatArray | None = None
     q_via: FloatArray | None = None
     approach_agents: AgentSet | None = None
+    q_pregrasp: FloatArray | None = None
+    approaches: tuple[StraightMove, ...] = ()
+    lift: StraightMove | None = None
+    place: StraightMove | None = None
+    retreats: tuple[StraightMove, ...] = ()
+
+    @property
+    def q_carry_start(self) -> FloatArray:
+        """Where the object's carry starts: after the lift, else at the grasp, shape (nq,)."""
+        return self.lift.end if self.lift is not None else self.q_pre
+
+    @property
+    def q_carry_end(self) -> FloatArray:
+        """Where the carry ends: above the place, else at the post key frame, shape (nq,)."""
+        return self.place.start if self.place is not None else self.q_post
+
+    @property
+    def q_end(self) -> FloatArray:
+        """The configuration when the task is over: after the retreats, shape (nq,)."""
+        return self.retreats[-1].end if self.retreats else self.q_post
 
 
 @dataclass(eq=False)

@@ -22,8 +22,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from bmmplan.assignment.handling import HandlingSettings, StraightMove
 from bmmplan.assignment.heuristics import grasp_options, grip_candidates
 from bmmplan.assignment.node import KeyFrames, PruneReason, Rule
+from bmmplan.assignment.pick_place import PickPlace, lifts, places
 from bmmplan.assignment.state import Holding, WorldState, grip_targets
 from bmmplan.geometry import FloatArray, Pose, pose_distance
 from bmmplan.motion.constrained import (
@@ -63,10 +65,11 @@ class SpatialSettings:
         goal_self_clearance: IK goals keep the robot's own links (one arm from the
             other, an arm from the base) this far apart [m]: a goal where the arms
             touch leaves the motion planner no room to reach it.
-        carry_lift: a free two-arm carry lifts the object this high before travelling [m].
         lookahead_seeds: base poses tried for a container task whose embedded tasks
             would otherwise be out of the free arm's reach.
         constrained: settings of the constrained-path follower.
+        handling: settings of the straight moves around grasps (approach, lift,
+            place, retreat).
     """
 
     use_capability_map: bool = True
@@ -75,10 +78,10 @@ class SpatialSettings:
     pre_tolerance: float = 1e-3
     padding: float = 0.0
     goal_self_clearance: float = 0.005
-    carry_lift: float = 0.1
     lookahead_seeds: int = 12
     # check each followed step as finely as the p2p planner's final check (5 mm)
     constrained: ConstrainedSettings = field(default_factory=lambda: ConstrainedSettings(resolution=0.005))
+    handling: HandlingSettings = field(default_factory=HandlingSettings)
 
 
 @dataclass(frozen=True)
@@ -130,6 +133,9 @@ class SpatialChecker:
         self.rng = rng or np.random.default_rng(0)
         self.checkers = checkers or CheckerCache(robot, self.settings.padding)
         self.stats = SpatialStats()
+        self.pick_place = PickPlace(
+            robot, problem, numeric, self.checkers, self.settings.constrained, self.settings.handling
+        )
 
     def check(self, task: TaskSpec, agent_set: AgentSet, state: WorldState) -> SpatialOutcome:
         """Key frames for (task, agent set) from ``state``, or the first reason it fails.
@@ -229,12 +235,49 @@ class SpatialChecker:
                 return SpatialOutcome(None, result)
             q_pre = result
         moving = holding_state(self.problem, state, task, grips)
+        lift: StraightMove | None = None
+        if lifts(self.problem, task, state):
+            lifted = self.pick_place.lift(task, agent_set, grips, pre_pose, q_pre, moving)
+            if isinstance(lifted, PruneReason):
+                return SpatialOutcome(None, lifted)
+            lift = lifted
         checker = self.checkers.get(moving.scene(self.problem, self.robot), moving.attachments(self.problem))
-        outcome = self._post(task, agent_set, q0, q_pre, grips, approach, pre_pose, checker)
-        if outcome.keyframes is not None and held and approach:
-            kf = dataclasses.replace(outcome.keyframes, approach_agents=approach_set)
-            return SpatialOutcome(kf, None)
-        return outcome
+        q_carry = q_pre if lift is None else lift.end
+        outcome = self._post(task, agent_set, q0, q_pre, q_carry, grips, approach, pre_pose, checker, moving)
+        if outcome.keyframes is None:
+            return outcome
+        kf = dataclasses.replace(outcome.keyframes, lift=lift)
+        if approach:  # the approaches last: they need the grasp, not the rest of the task
+            moves = self.pick_place.approaches(task, approach_set, grips, approach, pre_pose, q_pre, state)
+            if isinstance(moves, PruneReason):
+                return SpatialOutcome(None, moves)
+            kf = dataclasses.replace(kf, q_pregrasp=moves.q_pregrasp, approaches=moves.moves)
+        if held and approach:
+            kf = dataclasses.replace(kf, approach_agents=approach_set)
+        return SpatialOutcome(kf, None)
+
+    def let_go(
+        self, task: TaskSpec, before: WorldState, kf: KeyFrames, after: WorldState
+    ) -> tuple[KeyFrames, WorldState] | PruneReason:
+        """The retreats of the arms that let go when ``task`` ends: the key frames with
+        them, and the world after them (``after`` with the robot where they end).
+
+        Args:
+            task: the node's task.
+            before: the world when the task starts.
+            kf: the node's key frames.
+            after: the world after the task (:func:`~bmmplan.assignment.transition.advance`).
+        """
+        t0 = time.perf_counter()
+        try:
+            carrying = holding_state(self.problem, before, task, kf.grips)
+            moves = self.pick_place.retreats(carrying, after, kf.q_post)
+        finally:
+            self.stats.time_s += time.perf_counter() - t0
+        if isinstance(moves, PruneReason):
+            return moves
+        done = dataclasses.replace(kf, retreats=moves)
+        return done, after.evolve(q=done.q_end)
 
     def _post(
         self,
@@ -242,24 +285,34 @@ class SpatialChecker:
         agent_set: AgentSet,
         q0: FloatArray,
         q_pre: FloatArray,
+        q_carry: FloatArray,
         grips: tuple[tuple[Agent, Grasp], ...],
         approach: tuple[Agent, ...],
         pre_pose: Pose,
         checker: CollisionChecker,
+        carrying: WorldState,
     ) -> SpatialOutcome:
+        """The post key frame from ``q_carry`` (where the carry starts: the grasp, or the
+        lift's end), with the path there when the task prescribes one."""
         if task.motion is MotionKind.FREE and len(grips) == 1:
             first: PruneReason | None = None
             for post in task.post:
-                for seed, solve_set in self._base_goals(task, agent_set, q_pre):
+                for seed, solve_set in self._base_goals(task, agent_set, q_carry):
 
                     def frames(q: FloatArray, post: Pose = post) -> KeyFrames:
                         return KeyFrames(q0, q_pre, q, grips, approach, pre_pose, post)
 
                     targets = grip_targets(post, grips)
                     result = self._ik_with_lookahead(task, seed, solve_set, targets, frames, checker)
-                    if not isinstance(result, PruneReason):
+                    if isinstance(result, PruneReason):
+                        first = first or result
+                        continue
+                    if not places(self.problem, task):
                         return SpatialOutcome(frames(result), None)
-                    first = first or result
+                    place = self.pick_place.place(task, agent_set, grips, post, result, carrying)
+                    if not isinstance(place, PruneReason):
+                        return SpatialOutcome(dataclasses.replace(frames(result), place=place), None)
+                    first = first or place
             first = first or PruneReason(
                 Rule.TYPE_COUNT, f"{task.name} must end at a base pose; {agent_set.name} cannot move the base"
             )
@@ -267,12 +320,13 @@ class SpatialChecker:
         first = None
         q_via: FloatArray | None = None
         if task.motion is MotionKind.KEYFRAMES:  # free to the first key frame, then straight lines
-            via = self._ik(q_pre, agent_set, grip_targets(task.keyframes[0], grips), checker)
+            via = self._ik(q_carry, agent_set, grip_targets(task.keyframes[0], grips), checker)
             if isinstance(via, PruneReason):
                 return SpatialOutcome(None, via)
             q_via = via
-        q_follow = q_pre if q_via is None else q_via
-        for post, request in self._requests(task, pre_pose, grips, q_follow):
+        q_follow = q_carry if q_via is None else q_via
+        lifted = q_carry is not q_pre
+        for post, request in self._requests(task, pre_pose, grips, q_follow, lifted):
             if request is None:  # held still with the base staying: nothing moves
                 kf = KeyFrames(q0, q_pre, q_pre, grips, approach, pre_pose, post, q_pre[None, :])
                 return SpatialOutcome(kf, None)
@@ -284,12 +338,20 @@ class SpatialChecker:
             res = plan_constrained(
                 self.robot, checker, self.numeric, q_follow, agent_set, request, self.settings.constrained
             )
-            if res.ok:
-                kf = KeyFrames(q0, q_pre, res.path[-1], grips, approach, pre_pose, post, res.path, q_via)
+            if not res.ok:
+                first = first or PruneReason(
+                    Rule.CONSTRAINED, f"{task.motion.value} path: {res.message}", res.failed_pose
+                )
+                continue
+            kf = KeyFrames(q0, q_pre, res.path[-1], grips, approach, pre_pose, post, res.path, q_via)
+            if task.motion is not MotionKind.FREE or not places(self.problem, task):
                 return SpatialOutcome(kf, None)
-            first = first or PruneReason(
-                Rule.CONSTRAINED, f"{task.motion.value} path: {res.message}", res.failed_pose
-            )
+            # a free two-arm carry travels above its post pose, then is set down
+            set_down = self.pick_place.lower(task, agent_set, grips, post, res.path[-1], carrying)
+            if isinstance(set_down, PruneReason):
+                first = first or set_down
+                continue
+            return SpatialOutcome(dataclasses.replace(kf, q_post=set_down.end, place=set_down), None)
         return SpatialOutcome(None, first)
 
     def _out_of_reach(
@@ -343,9 +405,15 @@ class SpatialChecker:
         return [(self.robot.put(q, Agent.BASE, np.array(goal)), arms) for goal in task.base_post]
 
     def _requests(
-        self, task: TaskSpec, pre: Pose, grips: tuple[tuple[Agent, Grasp], ...], q_pre: FloatArray
+        self,
+        task: TaskSpec,
+        pre: Pose,
+        grips: tuple[tuple[Agent, Grasp], ...],
+        q_pre: FloatArray,
+        lifted: bool = False,
     ) -> list[tuple[Pose, ConstrainedRequest | None]]:
-        """The object's prescribed path to each candidate post pose."""
+        """The object's prescribed path to each candidate post pose (``lifted``: a free
+        carry starts with the object lifted off ``pre``)."""
         hold = {arm: g.object_to_ee for arm, g in grips}
         if task.motion is MotionKind.STILL:
             here = tuple(float(v) for v in self.robot.take(q_pre, Agent.BASE))
@@ -367,10 +435,11 @@ class SpatialChecker:
                         ),
                     )
                 )
-            else:  # a free two-arm carry: lift, travel, set down
-                lift = self.settings.carry_lift
-                frames = (pre, pre.translated(0, 0, lift), post.translated(0, 0, lift), post)
-                out.append((post, ConstrainedRequest.carry(frames, hold)))
+            else:  # a free two-arm carry: straight from above pre to above post (lift and place apart)
+                lift = self.problem.lift
+                start = pre.translated(0, 0, lift) if lifted else pre
+                end = post.translated(0, 0, lift) if places(self.problem, task) else post
+                out.append((post, ConstrainedRequest.carry((start, end), hold)))
         return out
 
     def _ik_with_lookahead(
@@ -585,12 +654,10 @@ def _near(a: Pose, b: Pose, tol: float) -> bool:
 def holding_state(
     problem: Problem, state: WorldState, task: TaskSpec, grips: tuple[tuple[Agent, Grasp], ...]
 ) -> WorldState:
-    """The state while the task carries its object: the object in the hand, nothing just released by those arms."""
+    """The state while the task carries its object: the object in the hand."""
     others = tuple(h for h in state.holdings if h.object != task.object)
     holdings = (*others, Holding(task.object, grips, task.name))
-    arms = {a for a, _ in grips}
-    released = tuple((o, a) for o, a in state.released if a not in arms)
-    return state.lifted(task.object).evolve(holdings=holdings, released=released)
+    return state.lifted(task.object).evolve(holdings=holdings)
 
 
 def symbolic_keyframes(

@@ -60,8 +60,6 @@ class WorldState:
         poses: every object's world pose.
         holdings: what the arms hold.
         assignments: every task assigned so far, in order.
-        released: objects just let go of, with the arm that held them: its gripper
-            still touches the object at the start of that arm's next motion.
         supports: (object, the object it rests on): it moves with its support
             until it is grasped itself.
     """
@@ -70,7 +68,6 @@ class WorldState:
     poses: tuple[tuple[str, Pose], ...]
     holdings: tuple[Holding, ...] = ()
     assignments: tuple[Assignment, ...] = ()
-    released: tuple[tuple[str, Agent], ...] = ()
     supports: tuple[tuple[str, str], ...] = ()
 
     @staticmethod
@@ -144,18 +141,16 @@ class WorldState:
     ) -> Scene:
         """Static obstacles plus every object not held, at its current pose.
 
-        Grippers that just let go of an object, and those about to close on one
-        (``grasping``: object and arms), may touch that object.
+        The grippers of arms closing on an object (``grasping``: object and arms)
+        may touch that object.
         """
         held = self.carried()
         free = tuple(ob for ob in problem.object_obstacles(dict(self.poses)) if ob.name not in held)
         scene = problem.scene.with_obstacles(*free)
-        touching = list(self.released)
         if grasping is not None:
-            touching += [(grasping[0], arm) for arm in grasping[1]]
-        for name, arm in touching:
-            for link in robot.gripper_links[arm]:
-                scene = scene.allowing(name, link)
+            for arm in grasping[1]:
+                for link in robot.gripper_links[arm]:
+                    scene = scene.allowing(grasping[0], link)
         return scene
 
     def attachments(self, problem: Problem) -> tuple[Attachment, ...]:

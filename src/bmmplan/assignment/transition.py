@@ -28,8 +28,6 @@ def advance(
     net = problem.network
     assignments = (*state.assignments, Assignment(task.name, agent_set, tuple(a for a, _ in grips)))
     done = frozenset(a.task for a in assignments)
-    moved = agent_set.agents
-    released = [(o, a) for o, a in state.released if a not in moved]
     holdings = [h for h in state.holdings if h.object != task.object]
     holdings.append(
         Holding(task.object, grips, task.name, still=bool(net.embedded_in(task.name)) and task.hold)
@@ -42,11 +40,7 @@ def advance(
             kept.append(h)
         elif net.immediate_successor(h.task) is not None and net.immediate_successor(h.task) not in done:
             kept.append(Holding(h.object, h.grips, h.task, still=False))
-        else:
-            released += [(h.object, a) for a in h.arms]
-    out = state.lifted(task.object).evolve(
-        q=q_post, holdings=tuple(kept), assignments=assignments, released=tuple(released)
-    )
+    out = state.lifted(task.object).evolve(q=q_post, holdings=tuple(kept), assignments=assignments)
     shift = post_pose * state.pose(task.object).inverse()  # what rests on the object comes along
     for name in out.riders(task.object):
         out = out.with_pose(name, shift * out.pose(name))

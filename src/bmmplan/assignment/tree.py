@@ -179,7 +179,7 @@ class AssignmentTree:
             self._prune(node, outcome.reason)
             return False
         self._admit(node, outcome.keyframes)
-        return True
+        return node.status is not NodeStatus.PRUNED
 
     def _prune(self, node: Node, reason: PruneReason | None) -> None:
         node.status = NodeStatus.PRUNED
@@ -192,7 +192,14 @@ class AssignmentTree:
             return
         assert node.task is not None and node.agent_set is not None and node.parent is not None
         task = self.problem.network.task(node.task)
-        node.keyframes = kf
-        q_post = kf.q_post if self.spatial is not None else None
         parent = node.parent.state
-        node.state = advance(self.problem, parent, task, node.agent_set, kf.grips, kf.post_pose, q_post)
+        if self.spatial is None:  # symbolic: the motion layer finds the configurations
+            node.keyframes = kf
+            node.state = advance(self.problem, parent, task, node.agent_set, kf.grips, kf.post_pose, None)
+            return
+        after = advance(self.problem, parent, task, node.agent_set, kf.grips, kf.post_pose, kf.q_post)
+        done = self.spatial.let_go(task, parent, kf, after)
+        if isinstance(done, PruneReason):
+            self._prune(node, done)
+            return
+        node.keyframes, node.state = done

@@ -1,9 +1,12 @@
 """The motion layer of one window (the paper's layer-2 tree t(i,2)).
 
-For each node of a window's branch, in order: the approach (the arms that must
-take hold of the object move to its grasp key frame, point to point), then the
-carry (the object's motion to its post key frame: point to point while held, or
-the constrained path found by the spatial check). Every path is timed with
+For each node of a window's branch, in order: the transit (the arms that must
+take hold of the object move to their pre-grasps, point to point), the straight
+approaches onto the grasps, the lift off the support, the carry (the object's
+motion to its post key frame: point to point while held, or the constrained path
+found by the spatial check), the straight place onto the support, and the
+straight retreats of the arms that let go. The straight moves come from the
+spatial check (:mod:`bmmplan.assignment.pick_place`). Every path is timed with
 TOPP-RA; consecutive segments meet at rest. Results are cached by their inputs,
 so a branch that differs from an earlier one only in its tail re-plans the tail.
 """
@@ -19,7 +22,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from bmmplan.assignment.node import KeyFrames, Node
+from bmmplan.assignment.handling import StraightMove
+from bmmplan.assignment.node import KeyFrames, Node, PruneReason
 from bmmplan.assignment.spatial import SpatialChecker, holding_state
 from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.transition import advance
@@ -41,8 +45,12 @@ logger = logging.getLogger(__name__)
 class SegmentKind(enum.Enum):
     """What a segment of a task's motion does."""
 
-    APPROACH = "approach"  # move to the object and close on it
+    TRANSIT = "transit"  # move freely to the pre-grasp, holding nothing new
+    APPROACH = "approach"  # move straight onto the grasp and close on the object
+    LIFT = "lift"  # lift the object straight off its support
     CARRY = "carry"  # take the object from its pre pose to its post pose
+    PLACE = "place"  # lower the object straight onto its support
+    RETREAT = "retreat"  # move straight back from the object let go of
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,7 +59,7 @@ class Segment:
 
     Attributes:
         task: the task it belongs to.
-        kind: approach or carry.
+        kind: transit, approach, lift, carry, place or retreat.
         agents: the agent set moving (its name).
         planner: which planner made the path (OMPL name or ``constrained``).
         trajectory: the timed trajectory, times from 0 [s].
@@ -192,45 +200,65 @@ class WindowPlanner:
             kf = self._keyframes(node, state)
             if isinstance(kf, str):
                 return self._fail(segments, state, node.task, kf)
-            if kf.approach:
-                scene = state.scene(
-                    self.problem,
-                    self.robot,
-                    grasping=(self.problem.network.task(node.task).object, frozenset(kf.approach)),
-                )
-                checker = self.checkers.get(scene, state.attachments(self.problem))
-                seg = self._p2p(
-                    node, checker, kf.q_start, kf.q_pre, state, SegmentKind.APPROACH, kf.approach_agents
-                )
-                if isinstance(seg, str):
-                    return self._fail(segments, state, node.task, seg)
-                segments.append(seg)
-            carrying = holding_state(self.problem, state, self.problem.network.task(node.task), kf.grips)
-            if kf.q_via is not None:
-                checker = self.checkers.get(
-                    carrying.scene(self.problem, self.robot), carrying.attachments(self.problem)
-                )
-                seg = self._p2p(node, checker, kf.q_pre, kf.q_via, carrying, SegmentKind.CARRY)
-                if isinstance(seg, str):
-                    return self._fail(segments, state, node.task, seg)
-                segments.append(seg)
-            if kf.path is not None:
-                checker = self.checkers.get(
-                    carrying.scene(self.problem, self.robot), carrying.attachments(self.problem)
-                )
-                segments.append(
-                    self._timed(node, kf.path, carrying, SegmentKind.CARRY, "constrained", checker)
-                )
-            else:
-                checker = self.checkers.get(
-                    carrying.scene(self.problem, self.robot), carrying.attachments(self.problem)
-                )
-                seg = self._p2p(node, checker, kf.q_pre, kf.q_post, carrying, SegmentKind.CARRY)
-                if isinstance(seg, str):
-                    return self._fail(segments, state, node.task, seg)
-                segments.append(seg)
-            state = self._after(node, kf, state)
+            after = self._after(node, kf, state)
+            if isinstance(after, str):
+                return self._fail(segments, state, node.task, after)
+            kf, next_state = after
+            done = self._node_segments(node, kf, state, next_state, segments)
+            if done is not None:
+                return self._fail(segments, state, node.task, done)
+            state = next_state
         return WindowPlan(True, tuple(segments), state)
+
+    def _node_segments(
+        self, node: Node, kf: KeyFrames, state: WorldState, after: WorldState, segments: list[Segment]
+    ) -> str | None:
+        """Append one node's segments; why one failed, else ``None``."""
+        assert node.task is not None
+        task = self.problem.network.task(node.task)
+        if kf.approach:
+            checker = self.checkers.get(
+                state.scene(self.problem, self.robot), state.attachments(self.problem)
+            )
+            goal = kf.q_pregrasp if kf.q_pregrasp is not None else kf.q_pre
+            seg = self._p2p(node, checker, kf.q_start, goal, state, SegmentKind.TRANSIT, kf.approach_agents)
+            if isinstance(seg, str):
+                return seg
+            segments.append(seg)
+            segments += [self._straight(node, m, state) for m in kf.approaches]
+        carrying = holding_state(self.problem, state, task, kf.grips)
+        if kf.lift is not None:
+            segments.append(self._straight(node, kf.lift, carrying))
+        checker = self.checkers.get(
+            carrying.scene(self.problem, self.robot), carrying.attachments(self.problem)
+        )
+        if kf.q_via is not None:
+            seg = self._p2p(node, checker, kf.q_carry_start, kf.q_via, carrying, SegmentKind.CARRY)
+            if isinstance(seg, str):
+                return seg
+            segments.append(seg)
+        if kf.path is not None:
+            segments.append(self._timed(node, kf.path, carrying, SegmentKind.CARRY, "constrained", checker))
+        else:
+            seg = self._p2p(node, checker, kf.q_carry_start, kf.q_carry_end, carrying, SegmentKind.CARRY)
+            if isinstance(seg, str):
+                return seg
+            segments.append(seg)
+        if kf.place is not None:
+            segments.append(self._straight(node, kf.place, carrying))
+        segments += [self._straight(node, m, after) for m in kf.retreats]
+        return None
+
+    def _straight(self, node: Node, move: StraightMove, state: WorldState) -> Segment:
+        """A straight move timed, in ``state``'s world with its contacts allowed."""
+        scene = state.scene(self.problem, self.robot)
+        for a, b in move.touching:
+            scene = scene.allowing(a, b)
+        checker = self.checkers.get(scene, state.attachments(self.problem))
+        seg = self._timed(
+            node, move.path, state, SegmentKind(move.kind.value), "straight", checker, move.agents
+        )
+        return dataclasses.replace(seg, task=move.task)
 
     def _fail(self, segments: list[Segment], state: WorldState, task: str, message: str) -> WindowPlan:
         self.stats.windows_failed += 1
@@ -259,12 +287,15 @@ class WindowPlanner:
             return sampled.message
         return sampled.keyframes
 
-    def _after(self, node: Node, kf: KeyFrames, state: WorldState) -> WorldState:
+    def _after(self, node: Node, kf: KeyFrames, state: WorldState) -> tuple[KeyFrames, WorldState] | str:
+        """The node's key frames with its retreats, and the world after it (or why not)."""
         if not self.keyframes_while_planning:
-            return node.state
+            return kf, node.state
         assert node.task is not None and node.agent_set is not None
         task = self.problem.network.task(node.task)
-        return advance(self.problem, state, task, node.agent_set, kf.grips, kf.post_pose, kf.q_post)
+        after = advance(self.problem, state, task, node.agent_set, kf.grips, kf.post_pose, kf.q_post)
+        done = self.spatial.let_go(task, state, kf, after)
+        return str(done) if isinstance(done, PruneReason) else done
 
     def _p2p(
         self,

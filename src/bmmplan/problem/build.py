@@ -21,6 +21,7 @@ import pinocchio as pin
 from bmmplan.errors import ProblemError
 from bmmplan.geometry import FloatArray, Pose, parse_pose
 from bmmplan.problem.model import (
+    Approach,
     Grasp,
     MotionKind,
     ObjectSpec,
@@ -33,6 +34,7 @@ from bmmplan.problem.model import (
 )
 from bmmplan.problem.network import check_network, same_pose
 from bmmplan.problem.schema import (
+    ApproachSpec,
     ConcurrenceSpec,
     ImmediacySpec,
     MeshSpec,
@@ -80,7 +82,9 @@ class _Context:
             Obstacle(o.name, self.shape(o.shape, f"scene.obstacles[{i}].shape"), to_pose(o.pose))
             for i, o in enumerate(spec.scene.obstacles)
         )
-        objects = tuple(self.object(o, f"objects[{i}]") for i, o in enumerate(spec.objects))
+        objects = tuple(
+            self.object(o, f"objects[{i}]", spec.defaults.approach) for i, o in enumerate(spec.objects)
+        )
         self.supports(objects)
         tasks = tuple(self.task(t, f"tasks[{i}]", objects) for i, t in enumerate(spec.tasks))
         network = TaskNetwork(tasks, tuple(relation(r) for r in spec.relations))
@@ -104,6 +108,7 @@ class _Context:
             network,
             spec.description,
             self.source,
+            spec.defaults.lift,
         )
         log.info("loaded problem %r: %d tasks, %d relations", name, len(tasks), len(network.relations))
         return problem
@@ -156,7 +161,7 @@ class _Context:
             return Cylinder(spec.radius, spec.length)
         return Sphere(spec.radius)
 
-    def object(self, spec: ObjectFileSpec, field: str) -> ObjectSpec:
+    def object(self, spec: ObjectFileSpec, field: str, default: ApproachSpec) -> ObjectSpec:
         seen: dict[str, int] = {}
         for j, g in enumerate(spec.grasps):
             if g.name in seen:
@@ -166,7 +171,10 @@ class _Context:
                     "a grasp name unique within its object",
                 )
             seen[g.name] = j
-        grasps = tuple(Grasp(g.name, to_pose(g.pose), Agent(g.arm) if g.arm else None) for g in spec.grasps)
+        grasps = tuple(
+            Grasp(g.name, to_pose(g.pose), Agent(g.arm) if g.arm else None, approach(g.approach or default))
+            for g in spec.grasps
+        )
         shape = self.shape(spec.shape, f"{field}.shape")
         return ObjectSpec(spec.name, shape, to_pose(spec.pose), grasps, spec.rests_on)
 
@@ -253,6 +261,13 @@ class _Context:
                 "at least one obstacle or object name (the other may be a robot link)",
             )
         return frozenset(pair)
+
+
+def approach(spec: ApproachSpec) -> Approach:
+    """A grasp's approach, its direction normalised."""
+    d = np.asarray(spec.direction, dtype=float)
+    d = d / np.linalg.norm(d)
+    return Approach((float(d[0]), float(d[1]), float(d[2])), spec.distance)
 
 
 def to_pose(values: list[float]) -> Pose:

@@ -242,6 +242,7 @@ def dump(problem: Problem) -> dict[str, Any]:
         "description": problem.description,
         "robot": problem.robot,
         "start": start,
+        "defaults": {"lift": problem.lift},
         "scene": {
             "obstacles": [
                 {"name": o.name, "shape": _dump_shape(o.shape), "pose": o.pose.as_list()}
@@ -271,6 +272,7 @@ def _dump_object(obj: ObjectSpec) -> dict[str, Any]:
         grasp: dict[str, Any] = {"name": g.name, "pose": g.object_to_ee.as_list()}
         if g.arm is not None:
             grasp["arm"] = g.arm.value
+        grasp["approach"] = {"direction": list(g.approach.direction), "distance": g.approach.distance}
         grasps.append(grasp)
     out: dict[str, Any] = {"name": obj.name, "shape": _dump_shape(obj.shape), "pose": obj.pose.as_list()}
     out["grasps"] = grasps

@@ -31,6 +31,28 @@ class RelationKind(enum.Enum):
     CONCURRENCE = "concurrence"  # first (container) spans second (embedded)
 
 
+DEFAULT_APPROACH_DISTANCE = 0.08  # [m] a grasp's straight approach, unless the file says otherwise
+DEFAULT_LIFT = 0.05  # [m] the straight lift off a support after a grasp, and descent onto one
+
+
+@dataclass(frozen=True)
+class Approach:
+    """How a gripper closes on a grasp: a straight move along ``direction`` (a unit
+    vector in the end-effector frame) over its last ``distance`` [m]; it lets go by
+    the same line backwards (the retreat).
+
+    The pre-grasp is the grasp pose moved ``distance`` against ``direction``.
+    """
+
+    direction: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    distance: float = DEFAULT_APPROACH_DISTANCE
+
+    def pregrasp(self) -> Pose:
+        """The pre-grasp in the grasp's end-effector frame: ``distance`` back along the approach."""
+        d = self.distance
+        return Pose((-d * self.direction[0], -d * self.direction[1], -d * self.direction[2]))
+
+
 @dataclass(frozen=True)
 class Grasp:
     """One way to hold an object.
@@ -39,11 +61,18 @@ class Grasp:
         name: label, unique per object.
         object_to_ee: the end-effector pose in the object frame.
         arm: the only arm that may use this grasp, or ``None`` for either.
+        approach: the straight approach to it (and retreat from it).
     """
 
     name: str
     object_to_ee: Pose
     arm: Agent | None = None
+    approach: Approach = Approach()
+
+    @property
+    def object_to_pregrasp(self) -> Pose:
+        """The pre-grasp end-effector pose in the object frame."""
+        return self.object_to_ee * self.approach.pregrasp()
 
 
 @dataclass(frozen=True)
@@ -185,6 +214,8 @@ class Problem:
         network: the task network.
         description: free text.
         source: the file it came from ("" when built in code).
+        lift: how far [m] an object picked off a support is first lifted straight
+            up, and an object put down on one lowered straight onto it.
     """
 
     name: str
@@ -195,6 +226,7 @@ class Problem:
     network: TaskNetwork
     description: str = ""
     source: str = ""
+    lift: float = DEFAULT_LIFT
 
     def object(self, name: str) -> ObjectSpec:
         """The object called ``name``.

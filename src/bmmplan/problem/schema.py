@@ -170,12 +170,53 @@ class ObstacleSpec(FileModel):
     pose: PoseValues = Field(description="world pose")
 
 
+def _direction_check(values: list[float]) -> list[float]:
+    if len(values) != 3:
+        raise PydanticCustomError(
+            "length",
+            "expected {what}, got {got}",
+            {"what": "3 numbers: x y z", "got": f"{len(values)} items"},
+        )
+    if math.sqrt(sum(v * v for v in values)) < 1e-6:
+        raise PydanticCustomError("direction", "expected a direction, got the zero vector", {})
+    return values
+
+
+Direction = Annotated[
+    list[Number],
+    AfterValidator(_direction_check),
+    Field(json_schema_extra=_items(3, "a direction x y z in the end-effector frame (normalised)")),
+]
+# a straight approach shorter than 1 cm leaves no room between the pre-grasp and the contact zone
+ApproachDistance = Annotated[float, Strict(), AllowInfNan(False), Field(ge=0.01, le=0.5)]
+LiftDistance = Annotated[float, Strict(), AllowInfNan(False), Field(ge=0.0, le=0.5)]
+
+
+class ApproachSpec(FileModel):
+    """A grasp's straight approach: direction (end-effector frame) and distance [m]."""
+
+    direction: Direction = Field(default_factory=lambda: [0.0, 0.0, 1.0])
+    distance: ApproachDistance = Field(0.08, description="length of the straight approach [m]")
+
+
+class DefaultsSpec(FileModel):
+    """Defaults for the whole problem."""
+
+    approach: ApproachSpec = Field(
+        default_factory=ApproachSpec, description="every grasp's approach unless it has its own"
+    )
+    lift: LiftDistance = Field(
+        0.05, description="straight lift off a support after a grasp, and descent onto one [m]"
+    )
+
+
 class GraspSpec(FileModel):
     """One way to hold an object: the end-effector pose in the object frame."""
 
     name: Name
     pose: PoseValues = Field(description="end-effector pose in the object frame")
     arm: Literal["left", "right"] | None = Field(None, description="the only arm that may use it")
+    approach: ApproachSpec | None = Field(None, description="default: defaults.approach")
 
 
 class ObjectFileSpec(FileModel):
@@ -264,6 +305,7 @@ class ProblemFile(FileModel):
         "bmm17", description="a built-in robot name or an agents YAML path relative to this file"
     )
     start: StartSpec = Field(default_factory=StartSpec)
+    defaults: DefaultsSpec = Field(default_factory=DefaultsSpec)
     scene: SceneSpec = Field(default_factory=SceneSpec)
     objects: list[ObjectFileSpec] = Field(default_factory=list)
     tasks: list[TaskFileSpec] = Field(min_length=1)

@@ -300,7 +300,8 @@ class CollisionChecker:
         n_obs = len(self.scene.obstacles)
         allowed = self.scene.allowed_contacts
         for i, j in _self_pairs(robot):
-            gm.addCollisionPair(pin.CollisionPair(i, j))
+            if frozenset((self._body[i], self._body[j])) not in allowed:
+                gm.addCollisionPair(pin.CollisionPair(i, j))
         for i in range(n_robot):
             for k in range(n_obs):
                 if frozenset((self._body[i], self._body[n_robot + k])) not in allowed:
@@ -310,7 +311,7 @@ class CollisionChecker:
             gi = first_held + h
             grip = {link for arm in att.holding_arms() for link in robot.gripper_links[arm]}
             for i in range(n_robot):
-                if self._body[i] not in grip:
+                if self._body[i] not in grip and frozenset((att.name, self._body[i])) not in allowed:
                     gm.addCollisionPair(pin.CollisionPair(i, gi))
             for k in range(n_obs):
                 if frozenset((att.name, self._body[n_robot + k])) not in allowed:

@@ -89,6 +89,11 @@ def _load_mesh(path: str, scale: tuple[float, float, float], mtime_ns: int) -> c
 Shape = Box | Cylinder | Sphere | Mesh
 
 
+def _coal_transform(pose: Pose) -> coal.Transform3s:
+    se3 = pose.to_se3()
+    return coal.Transform3s(se3.rotation, se3.translation)
+
+
 @dataclass(frozen=True)
 class Obstacle:
     """A static body of the world: a named shape at a world pose."""
@@ -156,6 +161,23 @@ class Scene:
             if gap <= reach + obs.shape.bounding_radius:
                 kept.append(obs)
         return Scene(tuple(kept), self.allowed_contacts)
+
+    def touching(self, body: Obstacle, tolerance: float) -> tuple[str, ...]:
+        """The obstacles ``body`` touches or comes within ``tolerance`` [m] of (its supports,
+        for an object resting on a table), in scene order."""
+        geom = body.shape.to_coal()
+        place = _coal_transform(body.pose)
+        out = []
+        for obs in self.obstacles:
+            if obs.name == body.name:
+                continue
+            other, at = obs.shape.to_coal(), _coal_transform(obs.pose)
+            hit = coal.collide(geom, place, other, at, coal.CollisionRequest(), coal.CollisionResult())
+            if hit or coal.distance(geom, place, other, at, coal.DistanceRequest(), coal.DistanceResult()) <= (
+                tolerance
+            ):
+                out.append(obs.name)
+        return tuple(out)
 
     def allowing(self, a: str, b: str) -> Scene:
         """A new scene in which ``a`` and ``b`` may touch."""

@@ -33,7 +33,7 @@ class SegmentModel(_Model):
     """One motion of the plan."""
 
     task: str
-    kind: Literal["approach", "carry"]
+    kind: Literal["transit", "approach", "lift", "carry", "place", "retreat"]
     agents: str
     window: int
     start: float

@@ -100,7 +100,7 @@ def _task_bars(
         spans = [(float(row["start"]), float(row["end"]), "carry", str(row["agents"]).split("+"))]
     for start, end, kind, moving in spans:
         if agent in moving:
-            alpha = APPROACH_ALPHA if kind == "approach" else 1.0
+            alpha = 1.0 if kind in ("lift", "carry", "place") else APPROACH_ALPHA
             ax.barh(
                 y, end - start, left=start, height=BAR_HEIGHT, color=colour, alpha=alpha, edgecolor="none"
             )

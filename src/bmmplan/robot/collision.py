@@ -361,6 +361,19 @@ class CollisionChecker:
                     out.append(pair)
         return out
 
+    def pair_distance(self, q: FloatArray, a: str, b: str) -> float:
+        """The signed distance [m] between two named bodies at ``q``: negative when they
+        overlap (the penetration depth, for convex shapes; 0 for overlapping meshes);
+        ``inf`` when the checker does not check that pair."""
+        qa = np.asarray(q, dtype=float)
+        pin.updateGeometryPlacements(self.robot.model, self._data, self.geometry, self.geometry_data, qa)
+        best = float("inf")
+        for k, p in enumerate(self.geometry.collisionPairs):
+            if {self._body[p.first], self._body[p.second]} == {a, b}:
+                pin.computeDistance(self.geometry, self.geometry_data, k)
+                best = min(best, float(self.geometry_data.distanceResults[k].min_distance))
+        return best
+
     def clearance(self, q: FloatArray) -> Clearance:
         """The closest pair of bodies at ``q`` and their distance [m]."""
         k = pin.computeDistances(

@@ -173,9 +173,9 @@ class Scene:
                 continue
             other, at = obs.shape.to_coal(), _coal_transform(obs.pose)
             hit = coal.collide(geom, place, other, at, coal.CollisionRequest(), coal.CollisionResult())
-            if hit or coal.distance(geom, place, other, at, coal.DistanceRequest(), coal.DistanceResult()) <= (
-                tolerance
-            ):
+            if hit or coal.distance(
+                geom, place, other, at, coal.DistanceRequest(), coal.DistanceResult()
+            ) <= (tolerance):
                 out.append(obs.name)
         return tuple(out)
 

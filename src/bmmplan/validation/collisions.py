@@ -25,7 +25,7 @@ from bmmplan.geometry import FloatArray
 from bmmplan.robot.agents import ARMS, Agent
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot
-from bmmplan.validation.contacts import contact_phases
+from bmmplan.validation.contacts import contact_phases, near_allows
 from bmmplan.validation.report import FamilyResult, ValidationSettings, Violation
 from bmmplan.validation.timeline import Timeline
 
@@ -41,8 +41,9 @@ def check_collisions(timeline: Timeline, settings: ValidationSettings) -> Family
     times, qs = fine_configurations(timeline.robot, timeline.plan.times, timeline.plan.positions, settings)
     checkers: dict[tuple[object, ...], CollisionChecker] = {}
     hits: dict[tuple[str, str], list[tuple[int, int]]] = defaultdict(list)
+    depth: dict[tuple[str, str, int], float] = {}  # signed distance per pair and configuration [m]
     count = 0
-    for phase in contact_phases(timeline):
+    for phase in contact_phases(timeline, settings.support_tolerance):
         key = (phase.attachments, phase.scene.obstacles, phase.scene.allowed_contacts)
         if key not in checkers:
             checkers[key] = CollisionChecker(timeline.robot, phase.scene, phase.attachments)
@@ -54,16 +55,23 @@ def check_collisions(timeline: Timeline, settings: ValidationSettings) -> Family
             if checker.is_valid(qs[n]):
                 continue
             for a, b in checker.colliding_pairs(qs[n]):
-                if frozenset((a, b)) not in phase.allowed:
-                    hits[(min(a, b), max(a, b))].append((n, phase.segment))
-    out = _violations(hits, times, timeline)
+                pair = frozenset((a, b))
+                if pair in phase.allowed or near_allows(phase, pair, qs[n], timeline, settings.contact_zone):
+                    continue
+                name = (min(a, b), max(a, b))
+                hits[name].append((n, phase.segment))
+                depth[(*name, n)] = checker.pair_distance(qs[n], a, b)
+    out = _violations(hits, depth, times, timeline)
     return FamilyResult(
         "collisions", CHECKS, tuple(out), configurations=count, elapsed_s=time.perf_counter() - t0
     )
 
 
 def _violations(
-    hits: dict[tuple[str, str], list[tuple[int, int]]], times: FloatArray, timeline: Timeline
+    hits: dict[tuple[str, str], list[tuple[int, int]]],
+    depth: dict[tuple[str, str, int], float],
+    times: FloatArray,
+    timeline: Timeline,
 ) -> list[Violation]:
     """One violation per pair of bodies and run of consecutive colliding configurations."""
     out = []
@@ -79,12 +87,14 @@ def _violations(
             segments = sorted({s for _, s in run})
             seg = timeline.segments[segments[0]]
             t_first, t_last = float(times[first]), float(times[last])
+            worst = min((depth[(a, b, n)] for n, _ in run), default=0.0)
             out.append(
                 Violation(
                     "collision",
                     t_first,
                     f"{a} and {b} collide during segment {seg.index} ({seg.task} {seg.kind}), "
-                    f"{t_first:.3f}-{t_last:.3f} s, over {last - first + 1} checked configuration(s)",
+                    f"{t_first:.3f}-{t_last:.3f} s, over {last - first + 1} checked configuration(s), "
+                    f"signed distance {1000 * worst:.1f} mm",
                     {
                         "bodies": [a, b],
                         "segments": segments,
@@ -92,6 +102,7 @@ def _violations(
                         "kind": seg.kind,
                         "end_time": t_last,
                         "configurations": last - first + 1,
+                        "signed_distance": worst,
                     },
                 )
             )

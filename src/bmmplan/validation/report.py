@@ -33,6 +33,9 @@ class ValidationSettings:
             interval that would need more is a jump (reported by ``jump``) and is
             checked at this many.
         check_collisions: run the collision family (the slowest).
+        contact_zone: how close [m] to a grasp, a release or a resting pose the
+            contacts of grasping, letting go, lifting and placing may happen.
+        support_tolerance: a resting object supports another it is this close to [m].
     """
 
     position_tolerance: float = 1e-6
@@ -42,10 +45,12 @@ class ValidationSettings:
     rest_velocity: float = 1e-3
     object_position_tolerance: float = 1e-3
     object_rotation_tolerance: float = 0.01
-    max_ee_step: float = 0.01
-    max_joint_step: float = 0.01
+    max_ee_step: float = 0.005
+    max_joint_step: float = 0.005
     max_steps: int = 1000
     check_collisions: bool = True
+    contact_zone: float = 0.02
+    support_tolerance: float = 2e-3
 
 
 @dataclass(frozen=True)

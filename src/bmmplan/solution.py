@@ -194,7 +194,7 @@ def write_solution(data: dict[str, Any], out_dir: Path) -> list[Path]:
     paths = [out_dir / "solution.json"]
     with atomic_write(paths[0]) as f:
         json.dump(data, f, indent=1)
-    if "trajectory" in data:
+    if "trajectory" in data and data.get("status") == "solved":  # never a trajectory to run that is invalid
         paths.append(out_dir / "trajectory.csv")
         with atomic_write(paths[1]) as f:
             writer = csv.writer(f)

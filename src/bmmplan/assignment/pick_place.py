@@ -29,7 +29,7 @@ from bmmplan.assignment.node import PruneReason, Rule
 from bmmplan.assignment.state import WorldState
 from bmmplan.geometry import FloatArray, Pose
 from bmmplan.motion.constrained import ConstrainedSettings
-from bmmplan.problem.model import Grasp, MotionKind, Problem, TaskSpec
+from bmmplan.problem.model import Approach, Grasp, MotionKind, Problem, TaskSpec
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.checker_cache import CheckerCache
 from bmmplan.robot.collision import CollisionChecker
@@ -171,15 +171,46 @@ class PickPlace:
         for k, (task, name, arm, grasp) in enumerate(released):
             still = [(o, a) for _, o, a, _ in released[k + 1 :]]  # yet to retreat: still touching
             checkers = self._pair(after, still, [(name, arm)])
-            line = ee_line(Pose.from_se3(self.robot.ee_pose(q, arm)), grasp.approach.pregrasp(), arm)
             assigned = after.assignment(task)
-            allowed = assigned.agent_set if assigned is not None and not holding_still else None
-            move = self._follow(MoveKind.RETREAT, task, q, line, checkers, (arm,), allowed)
+            # the base may help, unless something is held still or the task ends at a given base pose
+            fixed = holding_still or bool(self.problem.network.task(task).base_post)
+            allowed = assigned.agent_set if assigned is not None and not fixed else None
+            move = self._retreat(task, q, arm, grasp, checkers, allowed)
             if isinstance(move, PruneReason):
                 return move
             moves.append(move)
             q = move.end
         return tuple(moves)
+
+    def _retreat(
+        self,
+        task: str,
+        q: FloatArray,
+        arm: Agent,
+        grasp: Grasp,
+        checkers: tuple[CollisionChecker, CollisionChecker, tuple[Pair, ...]],
+        allowed: AgentSet | None,
+    ) -> StraightMove | PruneReason:
+        """One arm's retreat: the grasp's approach distance straight back, else half of it,
+        else straight up by as much (an arm stretched to the edge of its reach cannot
+        always go back the way it came); each leaves the contact zone by 1 cm or more."""
+        pose = self.robot.ee_pose(q, arm)
+        ee = Pose.from_se3(pose)
+        d = grasp.approach.distance
+        down = tuple(float(v) for v in -(pose.rotation.T @ np.array([0.0, 0.0, 1.0])))  # the ee frame
+        ways = [Approach(grasp.approach.direction, d), Approach(grasp.approach.direction, d / 2)]
+        ways.append(Approach((down[0], down[1], down[2]), d))
+        first: PruneReason | None = None
+        for way in ways:
+            if way.distance < self.settings.contact_zone + 0.01:
+                continue
+            line = ee_line(ee, way.pregrasp(), arm)
+            move = self._follow(MoveKind.RETREAT, task, q, line, checkers, (arm,), allowed)
+            if not isinstance(move, PruneReason):
+                return move
+            first = first or move
+        assert first is not None
+        return first
 
     def _follow(
         self,

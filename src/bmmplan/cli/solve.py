@@ -6,7 +6,7 @@ import enum
 import logging
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.live import Live
@@ -24,6 +24,7 @@ from bmmplan.search_result import ProgressEvent, SearchResult
 
 if TYPE_CHECKING:
     from bmmplan.assignment.spatial import SpatialSettings
+    from bmmplan.validation import ValidationReport
 
 logger = logging.getLogger(__name__)
 
@@ -105,13 +106,35 @@ def solve(
             result = search.run()
         except BmmplanError as exc:
             raise fail(str(exc)) from None
+    from bmmplan.solution import solution_dict
+
+    data = solution_dict(result, prob, robot, mode.value, seed)
+    check = _validated(data, prob, robot) if result.plan is not None else None
     try:
-        paths = _write(result, prob, robot, out, mode.value, seed, no_viz)
+        paths = _write(data, prob, robot, out, no_viz)
     except (BmmplanError, OSError) as exc:
         raise fail(f"{out}: cannot write the outputs: {exc}") from None
-    _report(result, paths)
-    if not result.solved:
+    _report(result, paths, check)
+    if not result.solved or (check is not None and not check.valid):
         raise typer.Exit(1)
+
+
+def _validated(data: dict[str, Any], prob: Problem, robot: Robot) -> ValidationReport:
+    """The plan checked by the independent validator before it is written; an invalid
+    plan's data is marked ``status: invalid`` with its violations (docs/solution-format.md)."""
+    from bmmplan.validation import validate
+
+    report = validate(data, prob, robot=robot)
+    data["validation"] = {
+        "valid": report.valid,
+        "checks": len(report.checks),
+        "configurations": report.configurations_checked,
+        "elapsed_s": report.elapsed_s,
+        "violations": [{"check": v.check, "time": v.time, "message": v.message} for v in report.violations],
+    }
+    if not report.valid:
+        data["status"] = "invalid"
+    return report
 
 
 def _spatial() -> SpatialSettings:
@@ -125,12 +148,9 @@ def _spatial() -> SpatialSettings:
     )
 
 
-def _write(
-    result: SearchResult, prob: Problem, robot: Robot, out: Path, mode: str, seed: int, no_viz: bool
-) -> list[Path]:
-    from bmmplan.solution import solution_dict, write_solution
+def _write(data: dict[str, Any], prob: Problem, robot: Robot, out: Path, no_viz: bool) -> list[Path]:
+    from bmmplan.solution import write_solution
 
-    data = solution_dict(result, prob, robot, mode, seed)
     paths = write_solution(data, out)
     if not no_viz:
         from bmmplan.viz import write_views
@@ -139,7 +159,7 @@ def _write(
     return paths
 
 
-def _report(result: SearchResult, paths: list[Path]) -> None:
+def _report(result: SearchResult, paths: list[Path], check: ValidationReport | None) -> None:
 
     st = result.stats
     if result.plan is not None:
@@ -154,6 +174,19 @@ def _report(result: SearchResult, paths: list[Path]) -> None:
             f"planner calls {st['planner_calls']} ({st['p2p_failed']} failed); IK calls {st['ik_calls']}; "
             f"nodes {st['nodes_generated']} ({sum(st['nodes_pruned'].values())} pruned); cache hits {st['cache_hits']}"
         )
+        assert check is not None
+        if check.valid:
+            console.print(
+                f"[bold green]validated:[/] {len(check.checks)} checks, "
+                f"{check.configurations_checked} configurations collision-checked, no violation"
+            )
+        else:
+            console.print(
+                f"[bold red]invalid plan:[/] the validator found {len(check.violations)} violation(s); "
+                "written with status 'invalid', without trajectory.csv:"
+            )
+            for v in check.violations:
+                console.print(f"  {v.check} at {v.time:.3f} s: {escape(v.message)}", highlight=False)
     else:
         console.print(f"[bold red]no plan[/] ({result.status.value} after {result.elapsed_s:.1f} s). Why:")
         assert result.report is not None

@@ -2,13 +2,14 @@
 
 :func:`validate` reads a ``solution.json`` (docs/solution-format.md), finds its
 problem and robot, rebuilds where every object is at every instant from the
-file alone, and runs five families of checks:
+file alone, and runs six families of checks (the last when there is a ``trajectory.csv``):
 
 - :mod:`~bmmplan.validation.limits`: joint position, velocity, acceleration limits;
 - :mod:`~bmmplan.validation.continuity`: time order, jumps, segment joins at rest, locked joints;
 - :mod:`~bmmplan.validation.collisions`: no collision at fine resolution under the contact rules;
 - :mod:`~bmmplan.validation.objects`: objects move only while held; tasks leave them at their post poses;
-- :mod:`~bmmplan.validation.relations`: every task once; precedence, immediacy, concurrence.
+- :mod:`~bmmplan.validation.relations`: every task once; precedence, immediacy, concurrence;
+- :mod:`~bmmplan.validation.files`: ``trajectory.csv`` agrees with ``solution.json``.
 
 It uses the robot model, the collision checker, the problem loader and the
 geometry helpers, and nothing of the planner (search, assignment, motion, plan,
@@ -27,6 +28,7 @@ from bmmplan.problem.model import Problem
 from bmmplan.robot.robot import Robot
 from bmmplan.validation.collisions import check_collisions
 from bmmplan.validation.continuity import check_continuity
+from bmmplan.validation.files import check_trajectory_file
 from bmmplan.validation.limits import check_limits
 from bmmplan.validation.objects import check_objects
 from bmmplan.validation.plan_file import PlanFile, SolutionFileError, parse_solution, read_solution
@@ -70,6 +72,7 @@ def validate(
     settings: ValidationSettings | None = None,
     *,
     robot: Robot | None = None,
+    trajectory: str | Path | None = None,
 ) -> ValidationReport:
     """Validate a plan: every check of every family, every violation reported.
 
@@ -79,6 +82,8 @@ def validate(
             (a path, as given or beside the solution file, or a built-in scenario name).
         settings: tolerances and resolution (default :class:`ValidationSettings`).
         robot: the problem's robot, when already loaded (default: loaded from ``problem.robot``).
+        trajectory: a ``trajectory.csv`` that must agree with the solution (default:
+            the one beside a solution given as a path, when there is one).
 
     Returns:
         The report; ``report.valid`` is True when no check found anything.
@@ -97,6 +102,9 @@ def validate(
     check_against(plan, prob, rob)
     timeline = Timeline(plan, prob, rob)
     results = tuple(family(timeline, settings) for family in FAMILIES)
+    csv_path = _trajectory_file(solution, trajectory)
+    if csv_path is not None:
+        results += (check_trajectory_file(plan, csv_path),)
     violations = tuple(sorted((v for r in results for v in r.violations), key=lambda v: v.time))
     report = ValidationReport(
         status=ValidationStatus.INVALID if violations else ValidationStatus.VALID,
@@ -118,6 +126,18 @@ def validate(
         report.elapsed_s,
     )
     return report
+
+
+def _trajectory_file(solution: dict[str, Any] | str | Path, given: str | Path | None) -> Path | None:
+    """The ``trajectory.csv`` to compare: the one named, else the one beside the solution file."""
+    if given is not None:
+        if not Path(given).is_file():
+            raise SolutionFileError("file not found; expected a trajectory.csv", source=str(given))
+        return Path(given)
+    if isinstance(solution, dict):
+        return None
+    beside = Path(solution).parent / "trajectory.csv"
+    return beside if beside.is_file() else None
 
 
 __all__ = [

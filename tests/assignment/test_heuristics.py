@@ -7,7 +7,6 @@ from bmmplan.assignment.node import Rule
 from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.transition import advance
 from bmmplan.problem.model import Problem, TaskSpec
-from bmmplan.robot.agents import Agent
 from bmmplan.robot.robot import Robot
 
 
@@ -87,4 +86,4 @@ def test_container_releases_after_its_embedded_task(board: Problem, robot: Robot
     assert state.holding("board") is not None
     state = _after(board, robot, state, "attach_part", "right")
     assert state.holding("board") is None and state.holding("drill") is None
-    assert ("board", Agent.LEFT) in state.released
+    assert not state.holdings  # both let go: the arms retreat (assignment/pick_place.py)

@@ -33,7 +33,7 @@ def test_valid_plan_exits_0_with_one_line(solution_path: Path) -> None:
     assert result.exit_code == 0, result.output
     lines = result.output.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("valid: ")
-    assert "checks in 5 families" in lines[0] and "configurations collision-checked" in lines[0]
+    assert "checks in 6 families" in lines[0] and "configurations collision-checked" in lines[0]
 
 
 def test_output_folder_and_explicit_problem(solution_path: Path) -> None:
@@ -99,8 +99,8 @@ MALFORMED = [
     ("wrong format", _set(["format"], "other/2"), "format: expected 'bmmplan-solution/1'"),
     (
         "unknown object",
-        _set(["segments", 1, "held", 0, "object"], "hammer"),
-        "segments[1].held[0].object: unknown object",
+        _set(["segments", 2, "held", 0, "object"], "hammer"),  # transit, approach, then the lift holds
+        "segments[2].held[0].object: unknown object",
     ),
     ("unknown task", _set(["segments", 0, "task"], "paint"), "segments[0].task: unknown task 'paint'"),
     ("other joints", lambda d: d["joint_names"].reverse(), "joint_names: joints"),

@@ -28,13 +28,14 @@ def test_fresh_plan_is_valid(report: ValidationReport) -> None:
 
 
 def test_every_family_runs(report: ValidationReport) -> None:
-    """All five families run, with the checks the issue asks for among them."""
+    """All six families run (the files family for a solution read beside its trajectory.csv)."""
     assert [f.family for f in report.families] == [
         "limits",
         "continuity",
         "objects",
         "relations",
         "collisions",
+        "files",
     ]
     for check in (
         "position-limit",
@@ -69,7 +70,7 @@ def test_data_and_path_give_the_same_verdict(
     from_data = validate(fresh(), problem, no_collisions, robot=robot)
     from_file = validate(solution_path, None, no_collisions, robot=robot)
     assert from_data.valid and from_file.valid
-    assert from_data.checks == from_file.checks
+    assert (*from_data.checks, "trajectory-file") == from_file.checks  # data in memory has no CSV beside it
     assert from_data.samples == from_file.samples
 
 

@@ -1,7 +1,7 @@
 """``schedule.png``: the plan as a Gantt chart, one row per agent, a bar per task.
 
 Each task gets a colour. On every agent row of its agent set it has a bar per
-segment (the approach lighter, the carry full), and a container task's holding
+segment (transit, approach and retreat lighter; lift, carry and place full), and a container task's holding
 time (after its own motion, while its embedded tasks run) is hatched. Grasps and
 releases are marked on the arms' rows; windows are separated by dashed lines.
 """
@@ -90,7 +90,7 @@ def _task_bars(
 ) -> None:
     """One task's bars on one agent's row.
 
-    A segment in which the agent moves is a solid bar (lighter for the approach);
+    A segment in which the agent moves is a solid bar (lighter without the object in hand);
     one in which it is assigned but keeps still (holding an object, say) is
     hatched, and so is a container's time after its own motion, up to its end.
     """
@@ -173,8 +173,8 @@ def _windows(ax: Axes, data: Mapping[str, Any]) -> None:
 
 def _legend(ax: Axes) -> None:
     handles = [
-        Patch(facecolor="0.55", alpha=APPROACH_ALPHA, label="approach"),
-        Patch(facecolor="0.55", label="carry"),
+        Patch(facecolor="0.55", alpha=APPROACH_ALPHA, label="transit, approach, retreat"),
+        Patch(facecolor="0.55", label="lift, carry, place"),
         Patch(facecolor="white", edgecolor="0.4", hatch="///", label="assigned, still (holding)"),
         Line2D([], [], marker="v", color="black", linestyle="none", label="grasp"),
         Line2D([], [], marker="^", color="black", mfc="white", linestyle="none", label="release"),

@@ -11,8 +11,8 @@ import pytest
 
 from bmmplan.assignment.node import Node
 from bmmplan.assignment.spatial import SpatialSettings
-from bmmplan.assignment.state import WorldState
 from bmmplan.geometry import Pose
+from bmmplan.motion.segments import FailureKind, MotionFailure
 from bmmplan.motion.window import WindowPlan
 from bmmplan.problem.loading import load_problem
 from bmmplan.problem.model import Problem, Relation, RelationKind, TaskNetwork
@@ -24,6 +24,7 @@ from bmmplan.search_result import SearchResult, SearchStatus
 from bmmplan.search_setup import Mode, SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
+from bmmplan.world.state import WorldState
 
 FAST = SpatialSettings(use_capability_map=False)
 
@@ -57,9 +58,9 @@ def test_baseline_and_oracle_also_solve(full: SearchResult, board: Problem, robo
     """Baseline and oracle run on the same code path and give valid plans; the oracle plans one assignment."""
     assert full.plan is not None
     wanted = tuple(sorted(full.plan.assignment().items()))
-    oracle = TwoLayerSearch(
-        board, robot, SearchSettings(mode=Mode.ORACLE, assignment=wanted, spatial=FAST)
-    ).run()
+    # with the capability map's base seeds, as bench runs it: without them one seed in
+    # six of this assignment's samples found no base pose for the look-ahead
+    oracle = TwoLayerSearch(board, robot, SearchSettings(mode=Mode.ORACLE, assignment=wanted)).run()
     assert oracle.plan is not None and oracle.plan.assignment() == dict(wanted)
     _valid(oracle, board, robot, "oracle")
     for tree in oracle.trees:  # only the given agent sets are ever tried
@@ -102,7 +103,9 @@ def test_motion_failure_replans_only_its_window(board: Problem, robot: Robot) ->
         before = planner.stats.p2p_calls
         seen[window] = seen.get(window, 0) + 1
         if window == 1 and seen[window] == 1:  # the first branch of window 2 meets an obstacle in motion
-            out = WindowPlan(False, (), start, nodes[0].task, "blocked path (injected)")
+            out = WindowPlan(
+                (), start, MotionFailure(FailureKind.PATH, str(nodes[0].task), "blocked path (injected)")
+            )
         else:
             out = real(nodes, start, deadline)
         calls.append((window, before, planner.stats.p2p_calls))

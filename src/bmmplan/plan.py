@@ -7,11 +7,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from bmmplan.assignment.node import Node
-from bmmplan.assignment.state import WorldState
 from bmmplan.geometry import FloatArray
-from bmmplan.motion.result import Trajectory, hold
 from bmmplan.motion.window import Segment, WindowPlan
+from bmmplan.paths.result import Trajectory, hold
 from bmmplan.problem.model import Problem
+from bmmplan.world.state import WorldState
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,6 @@ import time
 from collections.abc import Callable
 
 from bmmplan.assignment.node import Node, PruneReason, Rule
-from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.tree import AssignmentTree, BranchStatus
 from bmmplan.motion.window import WindowPlan
 from bmmplan.plan import Plan
@@ -36,6 +35,7 @@ from bmmplan.search_result import (
     infeasibility_report,
 )
 from bmmplan.search_setup import Components, Mode, SearchSettings, build_components
+from bmmplan.world.state import WorldState
 
 logger = logging.getLogger(__name__)
 

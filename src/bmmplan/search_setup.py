@@ -12,7 +12,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from bmmplan.assignment.spatial import SpatialChecker, SpatialSettings
-from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.tree import AssignmentTree
 from bmmplan.motion.window import MotionSettings, WindowPlanner
 from bmmplan.problem.build import start_configuration
@@ -21,6 +20,7 @@ from bmmplan.robot.agents import ARMS
 from bmmplan.robot.checker_cache import CheckerCache
 from bmmplan.robot.ik import ArmIK, IKSettings, NumericalIK
 from bmmplan.robot.robot import Robot
+from bmmplan.world.state import WorldState
 
 if TYPE_CHECKING:
     from bmmplan.robot.capability import CapabilitySettings

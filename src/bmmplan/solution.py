@@ -17,13 +17,13 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.tree import AssignmentTree
 from bmmplan.plan import Plan, TimedSegment
 from bmmplan.problem.model import Problem
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.robot import Robot
 from bmmplan.search_result import SearchResult
+from bmmplan.world.state import WorldState
 
 FORMAT = "bmmplan-solution/1"
 

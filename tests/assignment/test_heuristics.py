@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from bmmplan.assignment.heuristics import allowed_by_count, task_rule
 from bmmplan.assignment.node import Rule
-from bmmplan.assignment.state import WorldState
-from bmmplan.assignment.transition import advance
 from bmmplan.problem.model import Problem, TaskSpec
 from bmmplan.robot.robot import Robot
+from bmmplan.world.state import WorldState
+from bmmplan.world.transition import advance
 
 
 def _after(problem: Problem, robot: Robot, state: WorldState, task: str, agents: str) -> WorldState:

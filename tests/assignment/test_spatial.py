@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from bmmplan.assignment.node import Rule
 from bmmplan.geometry import Pose
-from bmmplan.motion.constrained import ConstrainedRequest
+from bmmplan.paths.constrained import ConstrainedRequest
 from bmmplan.problem.loading import load_problem
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.robot import Robot

@@ -8,14 +8,18 @@ import pytest
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import Pose
-from bmmplan.motion.constrained import ConstrainedRequest, plan_constrained
-from bmmplan.motion.result import MotionStatus
 from bmmplan.motion.timing import time_parameterize
+from bmmplan.paths.constrained import ConstrainedRequest, ConstrainedSettings, plan_constrained
+from bmmplan.paths.result import MotionStatus
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import NumericalIK
 from bmmplan.robot.robot import Robot
 from bmmplan.robot.scene import Box, Obstacle, Scene
+
+# The follower's time limit is a backstop against a stuck search, not part of what
+# these tests check: a busy machine must not turn a CONSTRAINT_FAILED into a TIMEOUT.
+UNHURRIED = ConstrainedSettings(time_per_agent=600.0)
 
 MM = 1e-3
 HELD = {Agent.LEFT: Pose.identity()}  # the object frame is the left end-effector frame
@@ -51,7 +55,7 @@ def test_line_keeps_the_end_effector_on_the_line(
     a = left_ee(robot)
     d = a.rotation()[:, 2]
     req = ConstrainedRequest.line(a, a.translated(*(0.15 * d)), HELD)
-    res = plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("left"), req)
+    res = plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("left"), req, UNHURRIED)
     assert res.ok and res.planner == "constrained:line" and res.ik_calls > 0
     assert np.array_equal(res.path[0], robot.home)
     traj = time_parameterize(robot, res.path).trajectory
@@ -70,7 +74,7 @@ def test_line_out_of_the_workspace_fails_with_where(
     a = left_ee(robot)
     d = a.rotation()[:, 2]
     req = ConstrainedRequest.line(a, a.translated(*(1.5 * d)), HELD)
-    res = plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("left"), req)
+    res = plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("left"), req, UNHURRIED)
     assert res.status is MotionStatus.CONSTRAINT_FAILED and res.message
     assert res.failed_fraction is not None and 0.0 < res.failed_fraction < 1.0
     assert res.failed_pose == req.object_pose(res.failed_fraction)
@@ -88,7 +92,7 @@ def test_line_into_an_obstacle_reports_a_collision(robot: Robot, ik: NumericalIK
     )
     checker = CollisionChecker(robot, Scene((wall,)))
     req = ConstrainedRequest.line(a, a.translated(*(0.2 * d)), HELD)
-    res = plan_constrained(robot, checker, ik, robot.home, robot.agent_set_by_name("left"), req)
+    res = plan_constrained(robot, checker, ik, robot.home, robot.agent_set_by_name("left"), req, UNHURRIED)
     assert res.status is MotionStatus.COLLISION and "wall" in res.message
     assert res.failed_fraction is not None and 0.2 < res.failed_fraction < 0.8
 
@@ -101,7 +105,7 @@ def test_hold_still_keeps_the_object_fixed_while_the_base_moves(
     base0 = robot.take(robot.home, Agent.BASE)
     goal = base0 + np.array([-0.3, 0.0, 0.0])
     req = ConstrainedRequest.hold_still(a, HELD, base0, goal)
-    res = plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("left+base"), req)
+    res = plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("left+base"), req, UNHURRIED)
     assert res.ok and res.planner == "constrained:hold_still"
     assert np.allclose(robot.take(res.path[-1], Agent.BASE), goal)
     points = np.array([robot.ee_pose(q, Agent.LEFT).translation for q in res.path])
@@ -117,7 +121,9 @@ def test_two_arm_carry_keeps_the_relative_pose(robot: Robot, ik: NumericalIK, fr
     grips = {Agent.LEFT: box.inverse() * left, Agent.RIGHT: box.inverse() * right}
     goal = Pose.from_xyz_rpy(*box.translated(0.0, 0.0, 0.1).position, 0.0, 0.0, 0.3)
     req = ConstrainedRequest.carry([box, goal], grips)
-    res = plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("left+right+base"), req)
+    res = plan_constrained(
+        robot, free, ik, robot.home, robot.agent_set_by_name("left+right+base"), req, UNHURRIED
+    )
     assert res.ok and res.planner == "constrained:carry"
     rel0 = robot.ee_pose(robot.home, Agent.LEFT).inverse() * robot.ee_pose(robot.home, Agent.RIGHT)
     for q in res.path:
@@ -134,7 +140,7 @@ def test_start_that_does_not_grip_fails_at_zero(
     """When the start's gripper is not at the first key frame the motion fails at s = 0."""
     a = left_ee(robot).translated(0.05, 0.0, 0.0)
     req = ConstrainedRequest.line(a, a.translated(0.0, 0.0, 0.1), HELD)
-    res = plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("left"), req)
+    res = plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("left"), req, UNHURRIED)
     assert res.status is MotionStatus.CONSTRAINT_FAILED and res.failed_fraction == 0.0
 
 
@@ -143,11 +149,11 @@ def test_mismatched_agents_raise(robot: Robot, ik: NumericalIK, free: CollisionC
     a = left_ee(robot)
     line = ConstrainedRequest.line(a, a.translated(0.0, 0.0, 0.1), HELD)
     with pytest.raises(BmmplanError, match="left"):
-        plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("right"), line)
+        plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("right"), line, UNHURRIED)
     base0 = robot.take(robot.home, Agent.BASE)
     still = ConstrainedRequest.hold_still(a, HELD, base0, base0 + 0.1)
     with pytest.raises(BmmplanError, match="base"):
-        plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("left"), still)
+        plan_constrained(robot, free, ik, robot.home, robot.agent_set_by_name("left"), still, UNHURRIED)
     with pytest.raises(BmmplanError, match="two-arm carry"):
         ConstrainedRequest.carry([a, a], HELD)
 

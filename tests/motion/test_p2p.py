@@ -13,7 +13,7 @@ from bmmplan.errors import BmmplanError
 from bmmplan.geometry import Pose
 from bmmplan.motion import p2p
 from bmmplan.motion.p2p import P2PSettings, plan_p2p, planner_names
-from bmmplan.motion.result import MotionStatus, invalid_step, path_length
+from bmmplan.paths.result import MotionStatus, invalid_step, path_length
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bmmplan.geometry import Pose
-from bmmplan.motion.result import invalid_step, path_length, thinned
+from bmmplan.paths.result import invalid_step, path_length, thinned
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot

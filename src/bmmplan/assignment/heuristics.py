@@ -8,9 +8,9 @@ and by objects that must stay still while the base would move.
 from __future__ import annotations
 
 from bmmplan.assignment.node import PruneReason, Rule
-from bmmplan.assignment.state import WorldState
 from bmmplan.problem.model import Grasp, MotionKind, Problem, TaskSpec
 from bmmplan.robot.agents import ARMS, Agent, AgentSet
+from bmmplan.world.state import WorldState
 
 # DESIGN: one arm takes left, right, left+base, right+base, or all three agents
 # (when the other arm must move too); two arms take left+right or all three.

@@ -1,10 +1,19 @@
-"""The straight moves of a node: approaches onto its grasps, the lift, the place, the retreats.
+"""The straight moves of a node: approach, lift, place and retreat.
 
-:class:`PickPlace` works out, for the spatial check, the moves of
-:mod:`bmmplan.assignment.handling` at a node's key frames: from the grasp
-configuration back to the pre-grasps (then executed the other way), the lift
-off the support, the descent onto the support at the post pose, and, once the
-world after the task is known, the retreat of every arm that let go.
+A pick is a free motion to the **pre-grasp** (the grasp pose backed off along
+the grasp's approach direction), a straight Cartesian **approach** onto the
+grasp, the grasp, and a straight **lift** of the object off its support. A place
+is a straight **place** (the object lowered onto its support), the release, and a
+straight **retreat** of the gripper back along the approach. This is the shape of
+MoveIt's pick and place stages.
+
+Contact is allowed only where a hand closes on or lets go of an object: during an
+approach and a retreat, the moving gripper's links may touch that one object
+within :attr:`HandlingSettings.contact_zone` of the grasp; during a lift and a
+place, the held object may touch the bodies it rests on within the same distance
+of where it rests. Each move is followed in two parts, the part near the contact
+with a checker that allows the contact and the rest with one that allows nothing,
+so no contact happens farther out.
 """
 
 from __future__ import annotations
@@ -13,22 +22,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bmmplan.assignment.handling import (
-    HandlingSettings,
-    Line,
-    MoveKind,
-    Pair,
-    StraightMove,
-    ee_line,
-    failure,
-    follow_from_contact,
-    lift_line,
-    reversed_path,
-)
 from bmmplan.assignment.node import PruneReason, Rule
-from bmmplan.assignment.state import WorldState
 from bmmplan.geometry import FloatArray, Pose
-from bmmplan.motion.constrained import ConstrainedSettings
+from bmmplan.paths.constrained import ConstrainedSettings
+from bmmplan.paths.result import MotionResult, MotionStatus
+from bmmplan.paths.straight import Line, ee_line, follow_from_contact, lift_line, reversed_path
 from bmmplan.problem.model import Approach, Grasp, MotionKind, Problem, TaskSpec
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.checker_cache import CheckerCache
@@ -36,8 +34,25 @@ from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import NumericalIK
 from bmmplan.robot.robot import Robot
 from bmmplan.robot.scene import Obstacle, Scene
+from bmmplan.world.keyframes import MoveKind, Pair, StraightMove
+from bmmplan.world.state import WorldState
 
 Grips = tuple[tuple[Agent, Grasp], ...]
+
+
+@dataclass(frozen=True)
+class HandlingSettings:
+    """Settings of the straight moves.
+
+    Attributes:
+        contact_zone: how close [m] to the grasp (or to the resting pose) the planner
+            lets contact happen; below the validator's 2 cm, so that the contact the
+            planner allows is always within what the validator accepts.
+        support_tolerance: an object closer than this [m] to a body at rest rests on it.
+    """
+
+    contact_zone: float = 0.015
+    support_tolerance: float = 1e-3
 
 
 @dataclass(frozen=True)
@@ -292,3 +307,10 @@ def _allowing(scene: Scene, pairs: tuple[Pair, ...]) -> Scene:
     for a, b in pairs:
         scene = scene.allowing(a, b)
     return scene
+
+
+def failure(kind: MoveKind, who: str, result: MotionResult) -> str:
+    """Why a straight move failed, for a prune reason."""
+    where = f" at s = {result.failed_fraction:.2f}" if result.failed_fraction is not None else ""
+    status = "collision" if result.status is MotionStatus.COLLISION else result.status.value
+    return f"{kind.value} of {who}{where}: {status}: {result.message}".strip()

@@ -22,13 +22,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from bmmplan.assignment.handling import HandlingSettings, StraightMove
 from bmmplan.assignment.heuristics import grasp_options, grip_candidates
-from bmmplan.assignment.node import KeyFrames, PruneReason, Rule
-from bmmplan.assignment.pick_place import PickPlace, lifts, places
-from bmmplan.assignment.state import Holding, WorldState, grip_targets
+from bmmplan.assignment.node import PruneReason, Rule
+from bmmplan.assignment.pick_place import HandlingSettings, PickPlace, lifts, places
 from bmmplan.geometry import FloatArray, Pose, pose_distance
-from bmmplan.motion.constrained import (
+from bmmplan.paths.constrained import (
     ConstrainedRequest,
     ConstrainedSettings,
     ConstraintKind,
@@ -40,6 +38,9 @@ from bmmplan.robot.checker_cache import CheckerCache
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import ArmIK, IKResult, IKStatus, NumericalIK
 from bmmplan.robot.robot import Robot
+from bmmplan.world.keyframes import KeyFrames, StraightMove
+from bmmplan.world.state import WorldState, grip_targets
+from bmmplan.world.transition import holding_state
 
 if TYPE_CHECKING:
     from bmmplan.robot.capability import CapabilityMap
@@ -266,7 +267,7 @@ class SpatialChecker:
             task: the node's task.
             before: the world when the task starts.
             kf: the node's key frames.
-            after: the world after the task (:func:`~bmmplan.assignment.transition.advance`).
+            after: the world after the task (:func:`~bmmplan.world.transition.advance`).
         """
         t0 = time.perf_counter()
         try:
@@ -649,15 +650,6 @@ class SpatialChecker:
 def _near(a: Pose, b: Pose, tol: float) -> bool:
     dp, dr = pose_distance(a, b)
     return dp <= tol and dr <= 10 * tol
-
-
-def holding_state(
-    problem: Problem, state: WorldState, task: TaskSpec, grips: tuple[tuple[Agent, Grasp], ...]
-) -> WorldState:
-    """The state while the task carries its object: the object in the hand."""
-    others = tuple(h for h in state.holdings if h.object != task.object)
-    holdings = (*others, Holding(task.object, grips, task.name))
-    return state.lifted(task.object).evolve(holdings=holdings)
 
 
 def symbolic_keyframes(

@@ -20,14 +20,15 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from bmmplan.assignment.heuristics import task_rule
-from bmmplan.assignment.node import KeyFrames, Node, NodeStatus, PruneReason, Rule
+from bmmplan.assignment.node import Node, NodeStatus, PruneReason, Rule
 from bmmplan.assignment.spatial import SpatialChecker, symbolic_keyframes
-from bmmplan.assignment.state import WorldState
-from bmmplan.assignment.transition import advance
 from bmmplan.problem.model import Problem
 from bmmplan.problem.windows import Window
 from bmmplan.robot.agents import AgentSet
 from bmmplan.robot.robot import Robot
+from bmmplan.world.keyframes import KeyFrames
+from bmmplan.world.state import WorldState
+from bmmplan.world.transition import advance
 
 logger = logging.getLogger(__name__)
 

@@ -1,13 +1,14 @@
 """The motion layer: point-to-point planning, constrained motion, time parameterisation."""
 
-from bmmplan.motion.constrained import (
+from bmmplan.motion.p2p import P2PSettings, plan_p2p, planner_names
+from bmmplan.motion.timing import TimingMethod, TimingResult, TimingSettings, TimingStatus, time_parameterize
+from bmmplan.paths.constrained import (
     ConstrainedRequest,
     ConstrainedSettings,
     ConstraintKind,
     plan_constrained,
 )
-from bmmplan.motion.p2p import P2PSettings, plan_p2p, planner_names
-from bmmplan.motion.result import (
+from bmmplan.paths.result import (
     MotionResult,
     MotionStatus,
     Trajectory,
@@ -16,7 +17,6 @@ from bmmplan.motion.result import (
     limit_ratios,
     path_length,
 )
-from bmmplan.motion.timing import TimingMethod, TimingResult, TimingSettings, TimingStatus, time_parameterize
 
 __all__ = [
     "ConstrainedRequest",

@@ -14,14 +14,46 @@ from __future__ import annotations
 import enum
 import time
 from dataclasses import dataclass
+from typing import Protocol
 
-from bmmplan.assignment.node import KeyFrames
-from bmmplan.assignment.spatial import SpatialChecker
-from bmmplan.assignment.state import WorldState
 from bmmplan.problem.model import TaskSpec
 from bmmplan.robot.agents import AgentSet
+from bmmplan.robot.ik import NumericalIK
+from bmmplan.world.keyframes import KeyFrames
+from bmmplan.world.state import WorldState
 
-__all__ = ["GoalSampling", "GoalStatus", "sample_goal"]
+__all__ = ["GoalOutcome", "GoalSampling", "GoalStatus", "KeyFrameSource", "sample_goal"]
+
+
+class GoalOutcome(Protocol):
+    """One draw of key frames: the key frames, or why there are none."""
+
+    @property
+    def keyframes(self) -> KeyFrames | None:
+        """The key frames found (``None`` when the draw failed)."""
+
+    @property
+    def reason(self) -> object:
+        """Why the draw failed (anything with a message as its ``str``), or ``None``."""
+
+
+class KeyFrameSource(Protocol):
+    """What the motion layer asks of whoever finds key frames (the spatial check of
+    :mod:`bmmplan.assignment.spatial`), when it finds a node's goals itself: the
+    baseline has no spatial layer. The motion layer imports nothing of that layer."""
+
+    @property
+    def numeric(self) -> NumericalIK:
+        """The numerical IK (the motion layer lifts grippers with it)."""
+
+    def check(self, task: TaskSpec, agent_set: AgentSet, state: WorldState) -> GoalOutcome:
+        """Draw the key frames of (task, agent set) from ``state``."""
+
+    def let_go(
+        self, task: TaskSpec, before: WorldState, kf: KeyFrames, after: WorldState
+    ) -> tuple[KeyFrames, WorldState] | object:
+        """The key frames with the retreats of the arms that let go, and the world after
+        them; anything else is why they cannot be made (its ``str`` says why)."""
 
 
 class GoalStatus(enum.Enum):
@@ -61,7 +93,7 @@ class GoalSampling:
 
 
 def sample_goal(
-    spatial: SpatialChecker,
+    spatial: KeyFrameSource,
     task: TaskSpec,
     agent_set: AgentSet,
     state: WorldState,

@@ -39,7 +39,7 @@ import ompl.util as ou
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
-from bmmplan.motion.result import MotionResult, MotionStatus, invalid_step, path_length
+from bmmplan.paths.result import MotionResult, MotionStatus, invalid_step, path_length
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot

@@ -41,8 +41,8 @@ import numpy.typing as npt
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
-from bmmplan.motion.result import Trajectory, hold, limit_ratios, subdivided
 from bmmplan.motion.stop_and_go import SAME, Samples, stop_and_go, stop_and_go_duration
+from bmmplan.paths.result import Trajectory, hold, limit_ratios, subdivided
 from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)

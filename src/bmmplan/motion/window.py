@@ -1,88 +1,69 @@
 """The motion layer of one window (the paper's layer-2 tree t(i,2)).
 
-For each node of a window's branch, in order: the transit (the arms that must
+For each step of a window's branch, in order: the transit (the arms that must
 take hold of the object move to their pre-grasps, point to point), the straight
 approaches onto the grasps, the lift off the support, the carry (the object's
 motion to its post key frame: point to point while held, or the constrained path
 found by the spatial check), the straight place onto the support, and the
-straight retreats of the arms that let go. The straight moves come from the
-spatial check (:mod:`bmmplan.assignment.pick_place`). Every path is timed with
-TOPP-RA; consecutive segments meet at rest. Results are cached by their inputs,
-so a branch that differs from an earlier one only in its tail re-plans the tail.
+straight retreats of the arms that let go. Everything comes from the step's
+plain records (:mod:`bmmplan.world.keyframes`); this layer imports nothing of the
+assignment layer. Every path is timed with TOPP-RA; consecutive segments meet at
+rest. Results are cached by their inputs, so a branch that differs from an
+earlier one only in its tail re-plans the tail.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import enum
 import hashlib
 import logging
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
-from bmmplan.assignment.handling import StraightMove
-from bmmplan.assignment.node import KeyFrames, Node, PruneReason
-from bmmplan.assignment.spatial import SpatialChecker, holding_state
-from bmmplan.assignment.state import WorldState
-from bmmplan.assignment.transition import advance
 from bmmplan.geometry import FloatArray
-from bmmplan.motion.goals import GoalStatus, sample_goal
-from bmmplan.motion.p2p import P2PSettings, base_box, plan_p2p
-from bmmplan.motion.result import MotionResult, MotionStatus, Trajectory, invalid_step, thinned
-from bmmplan.motion.retreat import lifted
+from bmmplan.motion.goals import GoalStatus, KeyFrameSource, sample_goal
+from bmmplan.motion.lifted import LiftedEnds, plan_p2p_or_lifted
+from bmmplan.motion.p2p import P2PSettings, base_box
+from bmmplan.motion.segments import FailureKind, MotionFailure, Segment, SegmentKind, WindowPlan
 from bmmplan.motion.timing import TimingMethod, TimingSettings, time_parameterize
+from bmmplan.paths.result import MotionResult, MotionStatus, Trajectory, invalid_step, thinned
 from bmmplan.problem.model import Problem
 from bmmplan.robot.agents import AgentSet
 from bmmplan.robot.checker_cache import CheckerCache
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot
+from bmmplan.world.keyframes import KeyFrames, StraightMove
+from bmmplan.world.state import WorldState
+from bmmplan.world.transition import advance, holding_state
+
+__all__ = ["MotionSettings", "MotionStats", "Segment", "SegmentKind", "Step", "WindowPlan", "WindowPlanner"]
 
 logger = logging.getLogger(__name__)
 
 
-class SegmentKind(enum.Enum):
-    """What a segment of a task's motion does."""
+class Step(Protocol):
+    """One task of a window's branch, as the motion layer reads it (a node of an
+    assignment tree is one): its task, agent set, key frames and the world after it."""
 
-    TRANSIT = "transit"  # move freely to the pre-grasp, holding nothing new
-    APPROACH = "approach"  # move straight onto the grasp and close on the object
-    LIFT = "lift"  # lift the object straight off its support
-    CARRY = "carry"  # take the object from its pre pose to its post pose
-    PLACE = "place"  # lower the object straight onto its support
-    RETREAT = "retreat"  # move straight back from the object let go of
+    @property
+    def task(self) -> str | None:
+        """The task's name."""
 
+    @property
+    def agent_set(self) -> AgentSet | None:
+        """The agents it was given."""
 
-@dataclass(frozen=True, eq=False)
-class Segment:
-    """One timed piece of a task's motion.
+    @property
+    def keyframes(self) -> KeyFrames | None:
+        """Its key frames (without configurations when the motion layer finds them)."""
 
-    Attributes:
-        task: the task it belongs to.
-        kind: transit, approach, lift, carry, place or retreat.
-        agents: the agent set moving (its name).
-        planner: which planner made the path (OMPL name or ``constrained``).
-        trajectory: the timed trajectory, times from 0 [s].
-        state: the world during the segment (what is held, where objects rest).
-    """
-
-    task: str
-    kind: SegmentKind
-    agents: str
-    planner: str
-    trajectory: Trajectory
-    state: WorldState
-
-
-@dataclass(frozen=True, eq=False)
-class WindowPlan:
-    """The motion of one window's branch, or where it failed."""
-
-    ok: bool
-    segments: tuple[Segment, ...]
-    end_state: WorldState
-    failed_task: str | None = None
-    message: str = ""
+    @property
+    def state(self) -> WorldState:
+        """The world after it."""
 
 
 def _p2p_defaults() -> P2PSettings:
@@ -109,7 +90,7 @@ class MotionSettings:
     joined to the ends by straight, checked segments, with ``retreat_planner``
     (KPIECE1: where RRTConnect ran out, on a 32-task wall it found the path
     RRTConnect took 80,000 more checks for; as the first planner it costs about
-    four times RRTConnect's checks).
+    four times RRTConnect's checks); see :mod:`bmmplan.motion.lifted`.
     """
 
     p2p: P2PSettings = field(default_factory=_p2p_defaults)
@@ -121,6 +102,11 @@ class MotionSettings:
     retreat_lift: float = 0.1
     retreat_share: float = 0.5
     retreat_planner: str = "KPIECE1"
+
+    @property
+    def lifted_ends(self) -> LiftedEnds:
+        """The lifted-ends retry's settings."""
+        return LiftedEnds(self.retreat_lift, self.retreat_share, self.retreat_planner)
 
 
 @dataclass
@@ -151,7 +137,7 @@ class WindowPlanner:
         self,
         robot: Robot,
         problem: Problem,
-        spatial: SpatialChecker,
+        spatial: KeyFrameSource,
         checkers: CheckerCache,
         settings: MotionSettings,
         rng: np.random.Generator,
@@ -163,13 +149,13 @@ class WindowPlanner:
         Args:
             robot: the robot.
             problem: the problem.
-            spatial: the spatial check; used for the key frames when
-                ``keyframes_while_planning`` (the baseline has no spatial layer).
+            spatial: where key frames come from when ``keyframes_while_planning``
+                (the baseline has no spatial layer), and the numerical IK.
             checkers: shared collision-checker cache.
             settings: motion settings.
             rng: source of every planner seed.
-            keyframes_while_planning: find each node's key frames here, from the
-                actual state, instead of taking them from the node.
+            keyframes_while_planning: find each step's key frames here, from the
+                actual state, instead of taking them from the step.
         """
         self.robot = robot
         self.problem = problem
@@ -183,11 +169,11 @@ class WindowPlanner:
         self._timing_cache: dict[bytes, Trajectory] = {}
         self._deadline = float("inf")
 
-    def plan(self, nodes: tuple[Node, ...], start: WorldState, deadline: float = float("inf")) -> WindowPlan:
+    def plan(self, steps: Sequence[Step], start: WorldState, deadline: float = float("inf")) -> WindowPlan:
         """Plan the motion of one window's branch from ``start``.
 
         Args:
-            nodes: the window's branch, first task first.
+            steps: the window's branch, first task first.
             start: the world when the window starts.
             deadline: ``time.perf_counter()`` value no planner call may run past.
         """
@@ -195,86 +181,45 @@ class WindowPlanner:
         self._deadline = deadline
         state = start
         segments: list[Segment] = []
-        for node in nodes:
-            assert node.task is not None and node.agent_set is not None
-            kf = self._keyframes(node, state)
-            if isinstance(kf, str):
-                return self._fail(segments, state, node.task, kf)
-            after = self._after(node, kf, state)
-            if isinstance(after, str):
-                return self._fail(segments, state, node.task, after)
-            kf, next_state = after
-            done = self._node_segments(node, kf, state, next_state, segments)
-            if done is not None:
-                return self._fail(segments, state, node.task, done)
-            state = next_state
-        return WindowPlan(True, tuple(segments), state)
+        for step in steps:
+            ready = self._ready(step, state)
+            if isinstance(ready, MotionFailure):
+                return self._failed(segments, state, ready)
+            kf, after = ready
+            failure = self._step_segments(step, kf, state, after, segments)
+            if failure is not None:
+                return self._failed(segments, state, failure)
+            state = after
+        return WindowPlan(tuple(segments), state)
 
-    def _node_segments(
-        self, node: Node, kf: KeyFrames, state: WorldState, after: WorldState, segments: list[Segment]
-    ) -> str | None:
-        """Append one node's segments; why one failed, else ``None``."""
-        assert node.task is not None
-        task = self.problem.network.task(node.task)
-        if kf.approach:
-            checker = self.checkers.get(
-                state.scene(self.problem, self.robot), state.attachments(self.problem)
-            )
-            goal = kf.q_pregrasp if kf.q_pregrasp is not None else kf.q_pre
-            seg = self._p2p(node, checker, kf.q_start, goal, state, SegmentKind.TRANSIT, kf.approach_agents)
-            if isinstance(seg, str):
-                return seg
-            segments.append(seg)
-            segments += [self._straight(node, m, state) for m in kf.approaches]
-        carrying = holding_state(self.problem, state, task, kf.grips)
-        if kf.lift is not None:
-            segments.append(self._straight(node, kf.lift, carrying))
-        checker = self.checkers.get(
-            carrying.scene(self.problem, self.robot), carrying.attachments(self.problem)
-        )
-        if kf.q_via is not None:
-            seg = self._p2p(node, checker, kf.q_carry_start, kf.q_via, carrying, SegmentKind.CARRY)
-            if isinstance(seg, str):
-                return seg
-            segments.append(seg)
-        if kf.path is not None:
-            segments.append(self._timed(node, kf.path, carrying, SegmentKind.CARRY, "constrained", checker))
-        else:
-            seg = self._p2p(node, checker, kf.q_carry_start, kf.q_carry_end, carrying, SegmentKind.CARRY)
-            if isinstance(seg, str):
-                return seg
-            segments.append(seg)
-        if kf.place is not None:
-            segments.append(self._straight(node, kf.place, carrying))
-        segments += [self._straight(node, m, after) for m in kf.retreats]
-        return None
-
-    def _straight(self, node: Node, move: StraightMove, state: WorldState) -> Segment:
-        """A straight move timed, in ``state``'s world with its contacts allowed."""
-        scene = state.scene(self.problem, self.robot)
-        for a, b in move.touching:
-            scene = scene.allowing(a, b)
-        checker = self.checkers.get(scene, state.attachments(self.problem))
-        seg = self._timed(
-            node, move.path, state, SegmentKind(move.kind.value), "straight", checker, move.agents
-        )
-        return dataclasses.replace(seg, task=move.task)
-
-    def _fail(self, segments: list[Segment], state: WorldState, task: str, message: str) -> WindowPlan:
+    def _failed(self, segments: list[Segment], state: WorldState, failure: MotionFailure) -> WindowPlan:
         self.stats.windows_failed += 1
-        return WindowPlan(False, tuple(segments), state, task, message)
+        return WindowPlan(tuple(segments), state, failure)
 
-    def _keyframes(self, node: Node, state: WorldState) -> KeyFrames | str:
-        assert node.task is not None and node.agent_set is not None
+    def _ready(self, step: Step, state: WorldState) -> tuple[KeyFrames, WorldState] | MotionFailure:
+        """The step's key frames (with their retreats) and the world after it."""
+        assert step.task is not None and step.agent_set is not None
         if not self.keyframes_while_planning:
-            assert node.keyframes is not None
-            return node.keyframes
-        # Without a spatial layer the planner finds its own goals (motion/goals.py).
-        n_agents = len(node.agent_set.agents)
+            assert step.keyframes is not None
+            return step.keyframes, step.state
+        task = self.problem.network.task(step.task)
+        kf = self._sampled(step, state)
+        if isinstance(kf, MotionFailure):
+            return kf
+        after = advance(self.problem, state, task, step.agent_set, kf.grips, kf.post_pose, kf.q_post)
+        done = self.spatial.let_go(task, state, kf, after)
+        if isinstance(done, tuple):
+            return done
+        return MotionFailure(FailureKind.RETREAT, step.task, str(done))
+
+    def _sampled(self, step: Step, state: WorldState) -> KeyFrames | MotionFailure:
+        """Key frames found from the actual state: the baseline's own goals (motion/goals.py)."""
+        assert step.task is not None and step.agent_set is not None
+        n_agents = len(step.agent_set.agents)
         limit = min(time.perf_counter() + self.settings.goal_time_per_agent * n_agents, self._deadline)
-        task = self.problem.network.task(node.task)
+        task = self.problem.network.task(step.task)
         sampled = sample_goal(
-            self.spatial, task, node.agent_set, state, self.settings.goal_draws_per_agent, limit
+            self.spatial, task, step.agent_set, state, self.settings.goal_draws_per_agent, limit
         )
         self.stats.keyframe_checks += sampled.draws
         self.stats.keyframe_time_s += sampled.time_s
@@ -284,31 +229,72 @@ class WindowPlanner:
                 self.stats.keyframe_budget_stops += 1
             else:
                 self.stats.keyframe_time_stops += 1
-            return sampled.message
+            return MotionFailure(FailureKind.GOAL, step.task, sampled.message)
         return sampled.keyframes
 
-    def _after(self, node: Node, kf: KeyFrames, state: WorldState) -> tuple[KeyFrames, WorldState] | str:
-        """The node's key frames with its retreats, and the world after it (or why not)."""
-        if not self.keyframes_while_planning:
-            return kf, node.state
-        assert node.task is not None and node.agent_set is not None
-        task = self.problem.network.task(node.task)
-        after = advance(self.problem, state, task, node.agent_set, kf.grips, kf.post_pose, kf.q_post)
-        done = self.spatial.let_go(task, state, kf, after)
-        return str(done) if isinstance(done, PruneReason) else done
+    def _step_segments(
+        self, step: Step, kf: KeyFrames, state: WorldState, after: WorldState, segments: list[Segment]
+    ) -> MotionFailure | None:
+        """Append one step's segments; why one failed, else ``None``."""
+        assert step.task is not None
+        task = self.problem.network.task(step.task)
+        if kf.approach:
+            checker = self._checker(state)
+            goal = kf.q_pregrasp if kf.q_pregrasp is not None else kf.q_pre
+            seg = self._p2p(step, checker, kf.q_start, goal, state, SegmentKind.TRANSIT, kf.approach_agents)
+            if isinstance(seg, MotionFailure):
+                return seg
+            segments.append(seg)
+            segments += [self._straight(step, m, state) for m in kf.approaches]
+        carrying = holding_state(self.problem, state, task, kf.grips)
+        if kf.lift is not None:
+            segments.append(self._straight(step, kf.lift, carrying))
+        checker = self._checker(carrying)
+        carry: list[Segment | MotionFailure] = []
+        if kf.q_via is not None:
+            carry.append(self._p2p(step, checker, kf.q_carry_start, kf.q_via, carrying, SegmentKind.CARRY))
+        if kf.path is not None:
+            carry.append(self._timed(step, kf.path, carrying, SegmentKind.CARRY, "constrained", checker))
+        else:
+            carry.append(
+                self._p2p(step, checker, kf.q_carry_start, kf.q_carry_end, carrying, SegmentKind.CARRY)
+            )
+        for seg in carry:
+            if isinstance(seg, MotionFailure):
+                return seg
+            segments.append(seg)
+        if kf.place is not None:
+            segments.append(self._straight(step, kf.place, carrying))
+        segments += [self._straight(step, m, after) for m in kf.retreats]
+        return None
+
+    def _checker(self, state: WorldState) -> CollisionChecker:
+        """The checker of ``state``'s world: its obstacles and resting objects, what it holds."""
+        return self.checkers.get(state.scene(self.problem, self.robot), state.attachments(self.problem))
+
+    def _straight(self, step: Step, move: StraightMove, state: WorldState) -> Segment:
+        """A straight move timed, in ``state``'s world with its contacts allowed."""
+        scene = state.scene(self.problem, self.robot)
+        for a, b in move.touching:
+            scene = scene.allowing(a, b)
+        checker = self.checkers.get(scene, state.attachments(self.problem))
+        kind = SegmentKind(move.kind.value)
+        seg = self._timed(step, move.path, state, kind, "straight", checker, move.agents)
+        return dataclasses.replace(seg, task=move.task)
 
     def _p2p(
         self,
-        node: Node,
+        step: Step,
         checker: CollisionChecker,
         q_start: FloatArray,
         q_goal: FloatArray,
         state: WorldState,
         kind: SegmentKind,
         agents: AgentSet | None = None,
-    ) -> Segment | str:
-        assert node.task is not None and node.agent_set is not None
-        agents = agents or node.agent_set
+    ) -> Segment | MotionFailure:
+        """A point-to-point segment (cached by its ends, agents and world), or why there is none."""
+        assert step.task is not None and step.agent_set is not None
+        agents = agents or step.agent_set
         key = _key(q_start, q_goal, agents.name, self.checkers.key(checker))
         # only the obstacles within reach of the base's box: the same verdicts, fewer pairs
         near = self.checkers.near(
@@ -331,12 +317,16 @@ class WindowPlanner:
             if not result.ok:
                 self.stats.p2p_failed += 1
             if result.status is MotionStatus.TIMEOUT and p2p is not self.settings.p2p:
-                return "the search's time limit was reached"  # cut short: not cached
+                # cut short: not cached
+                return MotionFailure(FailureKind.DEADLINE, step.task, "the search's time limit was reached")
             if self.settings.cache:
                 self._p2p_cache[key] = result
         if not result.ok:
-            return f"{kind.value} of {node.task} with {agents.name}: {result.status.value} {result.message}".strip()
-        return self._timed(node, result.path, state, kind, result.planner, near, agents)
+            message = (
+                f"{kind.value} of {step.task} with {agents.name}: {result.status.value} {result.message}"
+            )
+            return MotionFailure(FailureKind.PATH, step.task, message.strip())
+        return self._timed(step, result.path, state, kind, result.planner, near, agents)
 
     def _plan_p2p(
         self,
@@ -347,52 +337,25 @@ class WindowPlanner:
         p2p: P2PSettings,
         seed: int,
     ) -> MotionResult:
-        """Point to point; when the budget is spent without a path, a second try
-        between the ends with the grippers lifted (see :mod:`bmmplan.motion.retreat`),
-        with ``retreat_share`` of the budget, within the search's deadline."""
-        cfg = self.settings
-        result = plan_p2p(self.robot, checker, q_start, q_goal, agents, p2p, np.random.default_rng(seed))
-        if result.status is not MotionStatus.TIMEOUT or cfg.retreat_lift <= 0.0 or not agents.arms:
-            return result
-        n = len(agents.agents)
-        limit = min(p2p.time_per_agent * cfg.retreat_share, (self._deadline - time.perf_counter()) / n)
-        if limit <= 0.0:
-            return result
-        ends = [
-            lifted(
-                self.robot, self.spatial.numeric, checker, q, agents, cfg.retreat_lift, p2p.verify_resolution
-            )
-            for q in (q_start, q_goal)
-        ]
-        if ends[0] is None and ends[1] is None:
-            return result
-        up_start = q_start if ends[0] is None else ends[0]
-        up_goal = q_goal if ends[1] is None else ends[1]
-        second = dataclasses.replace(
+        """Point to point, with the lifted-ends retry (:mod:`bmmplan.motion.lifted`)."""
+        result, lifted = plan_p2p_or_lifted(
+            self.robot,
+            self.spatial.numeric,
+            checker,
+            q_start,
+            q_goal,
+            agents,
             p2p,
-            planner=cfg.retreat_planner or p2p.planner,
-            checks_per_agent=int(p2p.checks_per_agent * cfg.retreat_share),
-            time_per_agent=limit,
+            seed,
+            self.settings.lifted_ends,
+            self._deadline,
         )
-        middle = plan_p2p(
-            self.robot, checker, up_start, up_goal, agents, second, np.random.default_rng(seed + 1)
-        )
-        if not middle.ok:
-            return dataclasses.replace(middle, time_s=result.time_s + middle.time_s)
-        self.stats.p2p_retreats += 1
-        path = np.vstack([q_start, middle.path, q_goal])
-        path = path[np.r_[True, np.any(np.abs(np.diff(path, axis=0)) > 0.0, axis=1)]]  # no repeated points
-        return dataclasses.replace(
-            middle,
-            path=path,
-            time_s=result.time_s + middle.time_s,
-            collision_checks=result.collision_checks + middle.collision_checks,
-            planner=f"{middle.planner} via lifted ends",
-        )
+        self.stats.p2p_retreats += int(lifted)
+        return result
 
     def _timed(
         self,
-        node: Node,
+        step: Step,
         path: FloatArray,
         state: WorldState,
         kind: SegmentKind,
@@ -402,7 +365,7 @@ class WindowPlanner:
     ) -> Segment:
         """The path timed; where the timed spline cuts a corner into a collision,
         timed stop-and-go along the path itself instead."""
-        assert node.task is not None and node.agent_set is not None
+        assert step.task is not None and step.agent_set is not None
         key = hashlib.sha1(
             np.ascontiguousarray(path).tobytes() + self.checkers.key(checker).encode()
         ).digest()
@@ -424,7 +387,7 @@ class WindowPlanner:
             self.stats.timing_calls += 1
             if self.settings.cache:
                 self._timing_cache[key] = traj
-        return Segment(node.task, kind, (agents or node.agent_set).name, planner, traj, state)
+        return Segment(step.task, kind, (agents or step.agent_set).name, planner, traj, state)
 
 
 def _key(q_start: FloatArray, q_goal: FloatArray, agents: str, checker_key: str) -> bytes:

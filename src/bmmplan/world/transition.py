@@ -1,11 +1,11 @@
-"""How a node changes the world: the state after a task, grips and releases."""
+"""How a task changes the world: the state while it carries its object, and after it."""
 
 from __future__ import annotations
 
-from bmmplan.assignment.state import Assignment, Holding, WorldState
 from bmmplan.geometry import FloatArray, Pose
 from bmmplan.problem.model import Grasp, Problem, TaskSpec
 from bmmplan.robot.agents import Agent, AgentSet
+from bmmplan.world.state import Assignment, Holding, WorldState
 
 
 def advance(
@@ -45,3 +45,12 @@ def advance(
     for name in out.riders(task.object):
         out = out.with_pose(name, shift * out.pose(name))
     return out.with_pose(task.object, post_pose)
+
+
+def holding_state(
+    problem: Problem, state: WorldState, task: TaskSpec, grips: tuple[tuple[Agent, Grasp], ...]
+) -> WorldState:
+    """The state while the task carries its object: the object in the hand."""
+    others = tuple(h for h in state.holdings if h.object != task.object)
+    holdings = (*others, Holding(task.object, grips, task.name))
+    return state.lifted(task.object).evolve(holdings=holdings)

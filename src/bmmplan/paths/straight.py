@@ -1,91 +1,29 @@
-"""Straight moves around a grasp: approach, lift, place and retreat.
+"""Straight lines followed with IK, contact allowed only near one end.
 
-A pick is a free motion to the **pre-grasp** (the grasp pose backed off along
-the grasp's approach direction), a straight Cartesian **approach** onto the
-grasp, the grasp, and a straight **lift** of the object off its support. A place
-is a straight **place** (the object lowered onto its support), the release, and a
-straight **retreat** of the gripper back along the approach. This is the shape of
-MoveIt's pick and place stages.
-
-Contact is allowed only where a hand closes on or lets go of an object: during an
-approach and a retreat, the moving gripper's links may touch that one object
-within :attr:`HandlingSettings.contact_zone` of the grasp; during a lift and a
-place, the held object may touch the bodies it rests on within the same distance
-of where it rests. Each move is followed in two parts, the part near the contact
-with a checker that allows the contact and the rest with one that allows nothing,
-so no contact happens farther out.
+:func:`follow_from_contact` follows a frame's straight line (an end effector
+moving onto or back from a grasp, a held object lifted or lowered) in two
+parts: within a contact zone of the line's contact end with a checker that
+allows that contact, the rest with one that allows nothing, so no contact
+happens farther out. The pick and place moves built on it are in
+:mod:`bmmplan.assignment.pick_place`.
 """
 
 from __future__ import annotations
 
-import enum
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from bmmplan.geometry import FloatArray, Pose, interpolate, pose_distance
-from bmmplan.motion.constrained import ConstrainedRequest, ConstrainedSettings, plan_constrained
-from bmmplan.motion.result import MotionResult, MotionStatus
+from bmmplan.paths.constrained import ConstrainedRequest, ConstrainedSettings, plan_constrained
+from bmmplan.paths.result import MotionResult
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import NumericalIK
 from bmmplan.robot.robot import Robot
 
 Pair = tuple[str, str]
-
-
-class MoveKind(enum.Enum):
-    """What a straight move does (also the kind of its plan segment)."""
-
-    APPROACH = "approach"  # a gripper moves straight onto its grasp; ends in contact
-    LIFT = "lift"  # the held object moves straight up off its support
-    PLACE = "place"  # the held object moves straight down onto its support
-    RETREAT = "retreat"  # a gripper moves straight back from an object it let go of
-
-
-@dataclass(frozen=True)
-class HandlingSettings:
-    """Settings of the straight moves.
-
-    Attributes:
-        contact_zone: how close [m] to the grasp (or to the resting pose) the planner
-            lets contact happen; below the validator's 2 cm, so that the contact the
-            planner allows is always within what the validator accepts.
-        support_tolerance: an object closer than this [m] to a body at rest rests on it.
-    """
-
-    contact_zone: float = 0.015
-    support_tolerance: float = 1e-3
-
-
-@dataclass(frozen=True, eq=False)
-class StraightMove:
-    """One straight move, followed.
-
-    Attributes:
-        kind: approach, lift, place or retreat.
-        task: the task the move belongs to (a retreat: the task that let go).
-        agents: the agents that move (the arms, without the base).
-        path: configurations along the move, shape (m, nq), in execution order.
-        touching: the pairs of bodies that may touch near its contact end.
-    """
-
-    kind: MoveKind
-    task: str
-    agents: AgentSet
-    path: FloatArray
-    touching: tuple[Pair, ...]
-
-    @property
-    def start(self) -> FloatArray:
-        """The first configuration, shape (nq,)."""
-        return self.path[0]
-
-    @property
-    def end(self) -> FloatArray:
-        """The last configuration, shape (nq,)."""
-        return self.path[-1]
 
 
 @dataclass(frozen=True)
@@ -173,13 +111,6 @@ def follow_from_contact(
 def reversed_path(path: FloatArray) -> FloatArray:
     """The path backwards (a move followed from its contact end, executed towards it)."""
     return np.ascontiguousarray(np.asarray(path)[::-1])
-
-
-def failure(kind: MoveKind, who: str, result: MotionResult) -> str:
-    """Why a straight move failed, for a prune reason."""
-    where = f" at s = {result.failed_fraction:.2f}" if result.failed_fraction is not None else ""
-    status = "collision" if result.status is MotionStatus.COLLISION else result.status.value
-    return f"{kind.value} of {who}{where}: {status}: {result.message}".strip()
 
 
 def lift_line(pose: Pose, lift: float, grips: Mapping[Agent, Pose]) -> Line:

@@ -35,7 +35,7 @@ import pinocchio as pin
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray, Pose, interpolate, pose_distance
-from bmmplan.motion.result import MotionResult, MotionStatus, invalid_step
+from bmmplan.paths.result import MotionResult, MotionStatus, invalid_step
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import NumericalIK

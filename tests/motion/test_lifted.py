@@ -10,9 +10,9 @@ import pytest
 from bmmplan.api import resolve_problem
 from bmmplan.assignment.spatial import SpatialSettings
 from bmmplan.geometry import Pose
-from bmmplan.motion import window
-from bmmplan.motion.result import MotionResult, MotionStatus, invalid_step
-from bmmplan.motion.retreat import lifted
+from bmmplan.motion import lifted as lifted_module
+from bmmplan.motion.lifted import lifted
+from bmmplan.paths.result import MotionResult, MotionStatus, invalid_step
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import NumericalIK
@@ -55,7 +55,7 @@ def test_a_spent_budget_gets_a_second_try_between_lifted_ends(
         problem, robot, SearchSettings(spatial=SpatialSettings(use_capability_map=False))
     )
     planner = parts.motion
-    real = window.plan_p2p
+    real = lifted_module.plan_p2p
     calls: list[np.ndarray] = []
 
     def first_times_out(*args: Any) -> MotionResult:
@@ -64,7 +64,7 @@ def test_a_spent_budget_gets_a_second_try_between_lifted_ends(
             return MotionResult(MotionStatus.TIMEOUT, np.empty((0, robot.nq)), 1.0, 10, "RRTConnect", "left")
         return real(*args)
 
-    monkeypatch.setattr(window, "plan_p2p", first_times_out)
+    monkeypatch.setattr(lifted_module, "plan_p2p", first_times_out)
     agents = robot.agent_set_by_name("left")
     q0 = robot.home
     q1 = q0.copy()

@@ -16,9 +16,9 @@ import time
 import numpy as np
 
 from bmmplan.geometry import Pose
-from bmmplan.paths.constrained import ConstrainedRequest, plan_constrained
 from bmmplan.motion.p2p import P2PSettings, plan_p2p
 from bmmplan.motion.timing import TimingMethod, time_parameterize
+from bmmplan.paths.constrained import ConstrainedRequest, plan_constrained
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import NumericalIK

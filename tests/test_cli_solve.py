@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
+from typing import Any
 
 import yaml
 from typer.testing import CliRunner
@@ -70,3 +72,34 @@ def test_bad_input_exits_2_with_one_message(tmp_path: Path) -> None:
         assert out.exit_code == 2, (args, out.output)
         assert needle in out.output.replace("\n", ""), (args, out.output)
         assert "Traceback" not in out.output
+
+
+def test_solve_validates_its_plan_and_says_so(tmp_path: Path) -> None:
+    """The summary says the plan passed the validator; solution.json records the check."""
+    out = runner.invoke(app, ["solve", "rod_from_box", "--out", str(tmp_path), "--no-viz", "--seed", "1"])
+    assert out.exit_code == 0, out.output
+    assert "validated:" in out.output and "no violation" in out.output
+    data = json.loads((tmp_path / "solution.json").read_text())
+    assert data["validation"]["valid"] is True and data["validation"]["violations"] == []
+    assert data["validation"]["configurations"] > 0
+
+
+def test_a_plan_that_fails_validation_is_not_reported_as_solved(tmp_path: Path, monkeypatch: Any) -> None:
+    """When the validator finds a violation: exit 1, the violation printed, status 'invalid',
+    and no trajectory.csv to run."""
+    import bmmplan.validation as validation
+
+    real = validation.validate
+
+    def planted(*args: Any, **kwargs: Any) -> validation.ValidationReport:
+        report = real(*args, **kwargs)
+        bad = validation.Violation("collision", 1.25, "right_gripper and drill collide (planted)", {})
+        return dataclasses.replace(report, status=validation.ValidationStatus.INVALID, violations=(bad,))
+
+    monkeypatch.setattr(validation, "validate", planted)
+    out = runner.invoke(app, ["solve", "rod_from_box", "--out", str(tmp_path), "--no-viz", "--seed", "1"])
+    assert out.exit_code == 1, out.output
+    assert "invalid plan" in out.output and "(planted)" in out.output
+    data = json.loads((tmp_path / "solution.json").read_text())
+    assert data["status"] == "invalid" and data["validation"]["violations"][0]["time"] == 1.25
+    assert not (tmp_path / "trajectory.csv").exists()

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from bmmplan.problem.build import problem_robot
 from bmmplan.problem.loading import load_problem
 from bmmplan.problem.model import Problem
 from bmmplan.robot.robot import Robot
@@ -14,8 +15,12 @@ from bmmplan.search_result import ProgressEvent, SearchResult
 from bmmplan.search_setup import SearchSettings
 
 
-def resolve_problem(spec: Problem | str | Path) -> Problem:
+def resolve_problem(spec: Problem | str | Path, *, mesh_dirs: Sequence[str | Path] = ()) -> Problem:
     """A problem from a :class:`Problem`, a file path or a built-in scenario's name.
+
+    Args:
+        spec: the problem, its file or a scenario name.
+        mesh_dirs: more folders a file's meshes may lie in (see :func:`load_problem`).
 
     Raises:
         ProblemError: a bad file, or neither a file nor a scenario name.
@@ -23,20 +28,25 @@ def resolve_problem(spec: Problem | str | Path) -> Problem:
     if isinstance(spec, Problem):
         return spec
     path = Path(spec)
-    if isinstance(spec, str) and not path.exists() and not path.suffix and "/" not in spec:
+    if isinstance(spec, str) and not path.suffix and "/" not in spec and not _exists(path):
         return load_problem(scenario_path(spec))  # a name: the built-in scenarios are listed if unknown
-    return load_problem(path)
+    return load_problem(path, mesh_dirs=mesh_dirs)
+
+
+def _exists(path: Path) -> bool:
+    try:
+        return path.exists()
+    except (OSError, ValueError):  # a name too long, a NUL character: not a file, left to the loader to say
+        return True
 
 
 def robot_for(problem: Problem) -> Robot:
     """The problem's robot: a built-in name or an agents description file.
 
     Raises:
-        RobotError: the robot cannot be loaded.
+        RobotError: the robot cannot be loaded (naming the problem file and the robot file).
     """
-    if Path(problem.robot).suffix in (".yaml", ".yml"):
-        return Robot.load(problem.robot)
-    return Robot.builtin(problem.robot)
+    return problem_robot(problem)
 
 
 def solve(

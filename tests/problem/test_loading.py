@@ -124,7 +124,8 @@ def test_paths_are_relative_to_the_problem_file(tmp_path: Path, write_problem: C
     """An agents file and a mesh are found next to the problem file and stored as absolute paths."""
     (tmp_path / "robots").mkdir()
     (tmp_path / "robots" / "mine.yaml").write_text("name: mine\n")
-    (tmp_path / "part.stl").write_text("solid part\nendsolid part\n")
+    facet = "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 50 0 0\nvertex 0 50 0\nendloop\nendfacet\n"
+    (tmp_path / "part.stl").write_text(f"solid part\n{facet}endsolid part\n")
     raw = minimal(robot="robots/mine.yaml")
     raw["objects"][0]["shape"] = {"type": "mesh", "path": "part.stl", "scale": [0.001, 0.001, 0.001]}
     p = load_problem(write_problem(raw))
@@ -152,7 +153,7 @@ def test_round_trip(fig2_path: Path) -> None:
 
 def test_round_trip_of_every_feature(tmp_path: Path) -> None:
     """Arm grasps, start joints, still/keyframes/linear tasks and meshes survive dump and load."""
-    (tmp_path / "m.obj").write_text("v 0 0 0\n")
+    (tmp_path / "m.obj").write_text("v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n")
     raw = minimal(start={"base": [1, 2, 0.5], "left": [0.1] * 7})
     raw["objects"][0]["grasps"].append({"name": "side", "pose": [0, 0.05, 0, 0, 0, 0], "arm": "left"})
     raw["scene"] = {"obstacles": [{"name": "m", "shape": {"type": "mesh", "path": "m.obj"}, "pose": [0] * 6}]}
@@ -171,7 +172,8 @@ def test_json_schema_describes_the_format() -> None:
     """The JSON Schema names every top-level key, requires tasks and forbids unknown keys."""
     schema = problem_json_schema()
     assert set(schema["properties"]) == {
-        "name", "description", "robot", "start", "scene", "objects", "tasks", "relations", "allowed_contacts",
+        "name", "description", "robot", "mesh_dirs", "start", "scene", "objects", "tasks", "relations",
+        "allowed_contacts",
     }  # fmt: skip
     assert schema["required"] == ["tasks"]
     assert schema["additionalProperties"] is False

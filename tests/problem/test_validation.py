@@ -108,13 +108,13 @@ CASES = [
         "zero box size",
         put("scene.obstacles.0.shape.size.1", 0.0),
         "scene.obstacles[0].shape.size[1]",
-        "expected a positive number, got 0.0",
+        "expected a size from 0.0001 to 100 m, got 0",
     ),
     Case(
         "negative radius",
         put("objects.1.shape.radius", -0.035),
         "objects[1].shape.radius",
-        "expected a positive number, got -0.035",
+        "expected a size from 0.0001 to 100 m, got -0.035",
     ),
     Case(
         "box size of 2 numbers",
@@ -260,7 +260,7 @@ CASES = [
         "missing mesh file",
         put("scene.obstacles.0.shape", {"type": "mesh", "path": "table.stl"}),
         "scene.obstacles[0].shape.path",
-        "mesh file not found",
+        "table.stl: file not found; expected a mesh file",
     ),
     Case(
         "contact of a body with itself",
@@ -474,7 +474,7 @@ def _unreadable(tmp_path: Path, name: str) -> Path:
 UNREADABLE = {
     "missing.yaml": "file not found; expected a problem file (.yaml, .yml or .json)",
     "folder.yaml": "is a directory; expected a problem file (.yaml, .yml or .json)",
-    "latin1.yaml": "not UTF-8 text; expected YAML or JSON",
+    "latin1.yaml": "not UTF-8 text; expected a problem file (.yaml, .yml or .json)",
 }
 
 

@@ -13,6 +13,11 @@ from rich.markup import escape
 
 from bmmplan.robot.robot import Robot
 
+MESH_DIR_OPTION = typer.Option(
+    "--mesh-dir",
+    help="A folder the problem's meshes may lie in, besides the problem file's own (repeatable).",
+)
+
 console = Console()
 err_console = Console(stderr=True)
 

@@ -10,7 +10,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from bmmplan.cli.common import console, fail, load_robot
+from bmmplan.cli.common import MESH_DIR_OPTION, console, fail
 from bmmplan.errors import BmmplanError
 
 if TYPE_CHECKING:
@@ -25,19 +25,26 @@ def schema() -> None:
 
 
 def check(
-    problem: Annotated[str, typer.Argument(help="A problem file (.yaml, .yml or .json).")],
+    problem: Annotated[
+        str, typer.Argument(help="A problem file (.yaml, .yml or .json), or a built-in scenario name.")
+    ],
     with_robot: Annotated[
-        bool, typer.Option("--robot/--no-robot", help="Also check the start and contacts against the robot.")
+        bool,
+        typer.Option(
+            "--robot/--no-robot", help="Also check the start, base poses and contacts against the robot."
+        ),
     ] = True,
+    mesh_dir: Annotated[list[Path] | None, MESH_DIR_OPTION] = None,
 ) -> None:
     """Validate a problem file; show its tasks, relations and temporal windows."""
-    from bmmplan.problem import check_against_robot, load_problem, temporal_windows
+    from bmmplan.api import resolve_problem
+    from bmmplan.problem import check_against_robot, problem_robot, temporal_windows
 
     try:
-        prob = load_problem(problem)
+        prob = resolve_problem(problem, mesh_dirs=mesh_dir or ())
         windows = temporal_windows(prob.network, source=prob.source)
         if with_robot:
-            check_against_robot(prob, load_robot(prob.robot))
+            check_against_robot(prob, problem_robot(prob))
     except BmmplanError as exc:
         raise fail(str(exc)) from None
     for table in _problem_tables(prob, windows):

@@ -15,7 +15,7 @@ from rich.table import Table
 from rich.text import Text
 
 from bmmplan.api import resolve_problem, robot_for
-from bmmplan.cli.common import console, fail
+from bmmplan.cli.common import MESH_DIR_OPTION, console, fail
 from bmmplan.errors import BmmplanError
 from bmmplan.problem.model import Problem
 from bmmplan.robot.robot import Robot
@@ -66,13 +66,14 @@ def solve(
     no_viz: Annotated[
         bool, typer.Option("--no-viz", help="Write solution.json and trajectory.csv only.")
     ] = False,
+    mesh_dir: Annotated[list[Path] | None, MESH_DIR_OPTION] = None,
 ) -> None:
     """Assign agents, sequence the tasks and plan every agent's trajectory."""
 
     if time_limit <= 0:
         raise fail(f"--time-limit: expected a positive number of seconds, got {time_limit}")
     try:
-        prob = resolve_problem(problem)
+        prob = resolve_problem(problem, mesh_dirs=mesh_dir or ())
         robot = robot_for(prob)
     except BmmplanError as exc:
         raise fail(str(exc)) from None

@@ -33,11 +33,11 @@ def validate(
     from bmmplan.validation import validate as run_validation
     from bmmplan.validation.resolve import load_problem_spec
 
-    path = (
-        solution / "solution.json"
-        if solution.is_dir() and (solution / "solution.json").is_file()
-        else solution
-    )
+    try:
+        inside = solution.is_dir() and (solution / "solution.json").is_file()
+    except (OSError, ValueError):  # a name too long: left to the reader to say
+        inside = False
+    path = solution / "solution.json" if inside else solution
     try:
         prob = load_problem_spec(problem) if problem is not None else None
         report = run_validation(path, prob)

@@ -6,7 +6,7 @@ a file into a frozen :class:`Problem`, :func:`temporal_windows` groups its tasks
 
 from __future__ import annotations
 
-from bmmplan.problem.build import check_against_robot, start_configuration
+from bmmplan.problem.build import check_against_robot, problem_robot, start_configuration
 from bmmplan.problem.loading import dump, load_problem, load_problem_text, problem_from_dict
 from bmmplan.problem.model import (
     Grasp,
@@ -41,6 +41,7 @@ __all__ = [
     "load_problem_text",
     "problem_from_dict",
     "problem_json_schema",
+    "problem_robot",
     "start_configuration",
     "temporal_windows",
     "window_of",

@@ -9,17 +9,21 @@ is the inverse.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import logging
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 import pinocchio as pin
 
-from bmmplan.errors import ProblemError
+from bmmplan.errors import ProblemError, RobotError
 from bmmplan.geometry import FloatArray, Pose, parse_pose
+from bmmplan.problem.meshes import checked_mesh, mesh_roots
 from bmmplan.problem.model import (
     Grasp,
     MotionKind,
@@ -32,6 +36,7 @@ from bmmplan.problem.model import (
     TaskSpec,
 )
 from bmmplan.problem.network import check_network, same_pose
+from bmmplan.problem.placement import FLOOR_TOLERANCE, MAX_GRASP_DISTANCE, distance_to_shape, lowest_point
 from bmmplan.problem.schema import (
     ConcurrenceSpec,
     ImmediacySpec,
@@ -44,24 +49,32 @@ from bmmplan.problem.schema import (
 )
 from bmmplan.robot.agents import ARMS, Agent
 from bmmplan.robot.robot import BUILTIN_ROBOTS, Robot
-from bmmplan.robot.scene import Box, Cylinder, Mesh, Obstacle, Scene, Shape, Sphere
+from bmmplan.robot.scene import Box, Cylinder, Obstacle, Scene, Shape, Sphere
 
 log = logging.getLogger(__name__)
+_T = TypeVar("_T")
 
 
-def build(spec: ProblemFile, source: str = "", base_dir: Path | None = None) -> Problem:
+def build(
+    spec: ProblemFile, source: str = "", base_dir: Path | None = None, mesh_dirs: Sequence[str | Path] = ()
+) -> Problem:
     """The problem a validated file describes.
 
     Args:
         spec: the validated file.
         source: the file's name, for messages and the default problem name.
         base_dir: where relative paths (robot, meshes) start; default: the current directory.
+        mesh_dirs: more folders meshes may lie in (relative to the current
+            directory), besides ``base_dir`` and the file's ``mesh_dirs``.
 
     Raises:
-        ProblemError: a name is unknown or repeated, a path does not exist, or
-            the tasks or task network contradict themselves.
+        ProblemError: a name is unknown or repeated, a path does not exist or
+            leaves the allowed folders, a mesh is unusable, an object or grasp
+            is misplaced, or the tasks or task network contradict themselves.
     """
-    return _Context(source, base_dir if base_dir is not None else Path.cwd()).build(spec)
+    context = _Context(source, base_dir if base_dir is not None else Path.cwd())
+    roots = mesh_roots(context.base_dir, spec.mesh_dirs, mesh_dirs, context.error)
+    return dataclasses.replace(context, mesh_roots=roots).build(spec)
 
 
 @dataclass(frozen=True)
@@ -70,6 +83,7 @@ class _Context:
 
     source: str
     base_dir: Path
+    mesh_roots: tuple[Path, ...] = ()
 
     def error(self, field: str, message: str, expected: str = "") -> ProblemError:
         return ProblemError(message, source=self.source, field=field, expected=expected)
@@ -126,11 +140,18 @@ class _Context:
     def robot(self, value: str) -> str:
         if value in BUILTIN_ROBOTS:
             return value
-        if Path(value).suffix.lower() not in (".yaml", ".yml") and "/" not in value:
+        expected = "a built-in robot name or the path of an agents YAML file (.yaml or .yml)"
+        if Path(value).suffix.lower() not in (".yaml", ".yml"):
+            if "/" not in value and "\\" not in value:
+                raise self.error(
+                    "robot",
+                    f"unknown built-in robot {value!r}; built-in robots: {', '.join(BUILTIN_ROBOTS)}",
+                    expected,
+                )
             raise self.error(
                 "robot",
-                f"unknown built-in robot {value!r}; built-in robots: {', '.join(BUILTIN_ROBOTS)}",
-                "a built-in robot name or the path of an agents YAML file",
+                f"{value!r} is a path but not of an agents YAML file: the name must end in .yaml or .yml",
+                expected,
             )
         return self.file(value, "robot", "agents file")
 
@@ -148,8 +169,8 @@ class _Context:
 
     def shape(self, spec: ShapeSpec, field: str) -> Shape:
         if isinstance(spec, MeshSpec):
-            path = self.file(spec.path, f"{field}.path", "mesh file")
-            return Mesh(path, (spec.scale[0], spec.scale[1], spec.scale[2]))
+            scale = (spec.scale[0], spec.scale[1], spec.scale[2])
+            return checked_mesh(spec.path, scale, self.base_dir, self.mesh_roots, f"{field}.path", self.error)
         if spec.type == "box":
             return Box((spec.size[0], spec.size[1], spec.size[2]))
         if spec.type == "cylinder":
@@ -168,7 +189,27 @@ class _Context:
             seen[g.name] = j
         grasps = tuple(Grasp(g.name, to_pose(g.pose), Agent(g.arm) if g.arm else None) for g in spec.grasps)
         shape = self.shape(spec.shape, f"{field}.shape")
-        return ObjectSpec(spec.name, shape, to_pose(spec.pose), grasps, spec.rests_on)
+        for j, grasp in enumerate(grasps):
+            gap = distance_to_shape(shape, np.asarray(grasp.object_to_ee.position))
+            if gap > MAX_GRASP_DISTANCE:
+                raise self.error(
+                    f"{field}.grasps[{j}].pose",
+                    f"the grasp is {gap:.6g} m from the surface of {spec.name!r}",
+                    f"an end-effector position within {MAX_GRASP_DISTANCE:g} m of the object (in its frame)",
+                )
+        obj = ObjectSpec(spec.name, shape, to_pose(spec.pose), grasps, spec.rests_on)
+        self.above_floor(obj, obj.pose, f"{field}.pose")
+        return obj
+
+    def above_floor(self, obj: ObjectSpec, pose: Pose, field: str) -> None:
+        """The object at ``pose`` does not reach below the floor."""
+        low = lowest_point(obj.shape, pose)
+        if low < -FLOOR_TOLERANCE:
+            raise self.error(
+                field,
+                f"{obj.name!r} would reach {-low:.6g} m below the floor (z = 0)",
+                f"a pose that keeps the object above the floor (within {FLOOR_TOLERANCE:g} m)",
+            )
 
     def supports(self, objects: tuple[ObjectSpec, ...]) -> None:
         """Every ``rests_on`` names another object, and no object rests on itself through others."""
@@ -222,7 +263,11 @@ class _Context:
                 f"base_post is only for motion: still or free, not {spec.motion}",
                 "no base_post, or motion: still or free",
             )
-        pre, post = tuple(to_pose(p) for p in spec.pre), tuple(to_pose(p) for p in spec.post)
+        pre, post = _distinct(to_pose(p) for p in spec.pre), _distinct(to_pose(p) for p in spec.post)
+        keyframes = tuple(to_pose(p) for p in spec.keyframes)
+        for key, poses in (("pre", pre), ("post", post), ("keyframes", keyframes)):
+            for k, pose in enumerate(poses):
+                self.above_floor(obj, pose, f"{field}.{key}[{k}]")
         if motion is MotionKind.STILL and pre and not _same_set(pre, post):
             raise self.error(
                 f"{field}.post",
@@ -237,8 +282,8 @@ class _Context:
             spec.agents.type,
             spec.agents.count,
             motion,
-            tuple(to_pose(p) for p in spec.keyframes),
-            tuple((b[0], b[1], b[2]) for b in spec.base_post),
+            keyframes,
+            _distinct((b[0], b[1], b[2]) for b in spec.base_post),
             spec.hold,
         )
 
@@ -270,6 +315,11 @@ def relation(spec: RelationSpec) -> Relation:
     return Relation(RelationKind.PRECEDENCE, spec.before, spec.after)
 
 
+def _distinct(items: Iterable[_T]) -> tuple[_T, ...]:
+    """The items in order, each repeat left out (a pose set holds each pose once)."""
+    return tuple(dict.fromkeys(items))
+
+
 def _two_arm_grasps(obj: ObjectSpec) -> bool:
     left, right = obj.grasps_for(Agent.LEFT), obj.grasps_for(Agent.RIGHT)
     return any(a != b for a in left for b in right)
@@ -280,19 +330,26 @@ def _same_set(a: tuple[Pose, ...], b: tuple[Pose, ...]) -> bool:
 
 
 def check_against_robot(problem: Problem, robot: Robot) -> None:
-    """Check what only the loaded robot can tell: the start's joints and the robot links in contacts.
+    """Check what only the loaded robot can tell: the start's joints, the base poses
+    (``start.base``, every ``base_post``) against the base's joint limits, and the robot links in contacts.
 
     Loading a problem does not load its robot; call this once both are loaded.
 
     Raises:
-        ProblemError: a start arm has the wrong number of joints or a value
-            outside its limits, or a contact names no obstacle, object or link.
+        ProblemError: a start arm has the wrong number of joints, a start or
+            base_post value is outside its joint's limits, or a contact names no
+            obstacle, object or link.
     """
     err = _Context(problem.source, Path.cwd()).error
     limits = robot.limits()
     base = robot.indices(Agent.BASE)
     given = [("start.base", base, problem.start.base)]
     given += [(f"start.{a.value}", robot.indices(a), getattr(problem.start, a.value)) for a in ARMS]
+    given += [
+        (f"tasks[{i}].base_post[{k}]", base, goal)
+        for i, task in enumerate(problem.network.tasks)
+        for k, goal in enumerate(task.base_post)
+    ]
     for field, indices, values in given:
         if values is None:
             continue
@@ -323,6 +380,23 @@ def check_against_robot(problem: Problem, robot: Robot) -> None:
                     f"{name!r} (in the pair {pair[0]}, {pair[1]}) is no obstacle, object or link of robot {robot.name}; {hint}obstacles and objects: {', '.join(sorted(bodies))}",
                     "obstacle, object or robot link names",
                 )
+
+
+def problem_robot(problem: Problem) -> Robot:
+    """The problem's robot: a built-in name, or the agents file ``robot`` names.
+
+    Raises:
+        RobotError: the robot cannot be loaded; the message names the problem
+            file and the robot file it looked for.
+    """
+    try:
+        if Path(problem.robot).suffix.lower() in (".yaml", ".yml"):
+            return Robot.load(problem.robot)
+        return Robot.builtin(problem.robot)
+    except RobotError as exc:
+        raise RobotError(
+            f"cannot load robot {problem.robot}: {exc}", source=problem.source, field="robot"
+        ) from None
 
 
 def start_configuration(problem: Problem, robot: Robot) -> FloatArray:

@@ -9,12 +9,10 @@ models of :mod:`bmmplan.problem.schema`, then the names that refer to each other
 
 from __future__ import annotations
 
-import json
-import re
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import ValidationError
 
 from bmmplan.errors import ProblemError
@@ -22,60 +20,39 @@ from bmmplan.problem.build import build
 from bmmplan.problem.model import ObjectSpec, Problem, Relation, TaskSpec
 from bmmplan.problem.network import RELATION_FIELDS
 from bmmplan.problem.schema import RELATION_TYPES, SHAPE_TYPES, ProblemFile
-from bmmplan.robot.scene import Box, Cylinder, Shape, Sphere
+from bmmplan.reading import PROBLEM_LIMIT, parse_json, parse_yaml, read_text, size_limit
+from bmmplan.robot.scene import Box, Cylinder, Mesh, Shape, Sphere
 
 FILE_KINDS = "a problem file (.yaml, .yml or .json)"
 
 
-class _Loader(yaml.SafeLoader):
-    """YAML loading that rejects duplicate keys and reads ``1e-3`` as a number (as YAML 1.2 does)."""
-
-
-def _mapping(loader: _Loader, node: yaml.MappingNode) -> dict[Any, Any]:
-    seen: set[tuple[str, str]] = set()
-    for key, _ in node.value:
-        ident = (key.tag, str(key.value))
-        if key.tag != "tag:yaml.org,2002:merge" and ident in seen:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key {key.value!r}", key.start_mark
-            )
-        seen.add(ident)
-    return loader.construct_mapping(node, deep=True)
-
-
-_Loader.add_constructor("tag:yaml.org,2002:map", _mapping)
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:\d+\.?\d*|\.\d+)[eE][-+]?\d+$"), list("-+.0123456789")
-)
-
-
-def load_problem(path: str | Path) -> Problem:
+def load_problem(path: str | Path, *, mesh_dirs: Sequence[str | Path] = ()) -> Problem:
     """Read and validate a problem file.
 
     Args:
-        path: a ``.yaml``/``.yml`` file, or ``.json`` (read as JSON).
+        path: a ``.yaml``/``.yml`` file, or ``.json`` (read as JSON): a regular
+            file of at most :data:`~bmmplan.reading.PROBLEM_LIMIT` bytes (see
+            :func:`~bmmplan.reading.size_limit`).
+        mesh_dirs: folders (relative to the current directory) that mesh paths
+            may lie in besides the file's folder and its ``mesh_dirs``.
 
     Raises:
-        ProblemError: the file is missing, unreadable or invalid.
+        ProblemError: the file is missing, not a regular file, too large,
+            unreadable or invalid.
     """
     p = Path(path)
-    source = str(p)
-    if p.is_dir():
-        raise ProblemError(f"is a directory; expected {FILE_KINDS}", source=source, expected=FILE_KINDS)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ProblemError(f"file not found; expected {FILE_KINDS}", source=source) from None
-    except OSError as exc:
-        raise ProblemError(f"cannot read the file: {exc.strerror}", source=source) from None
-    except UnicodeDecodeError:
-        raise ProblemError("not UTF-8 text; expected YAML or JSON", source=source) from None
-    except ValueError as exc:  # a NUL character in the name
-        raise ProblemError(f"not a usable file name: {exc}", source=source) from None
-    return load_problem_text(text, source, base_dir=p.resolve().parent)
+    text = read_text(p, expected=FILE_KINDS, limit=size_limit(PROBLEM_LIMIT), error=ProblemError)
+    base_dir = p.resolve().parent
+    return load_problem_text(text, str(p), base_dir=base_dir, mesh_dirs=mesh_dirs)
 
 
-def load_problem_text(text: str, source: str = "<text>", *, base_dir: str | Path | None = None) -> Problem:
+def load_problem_text(
+    text: str,
+    source: str = "<text>",
+    *,
+    base_dir: str | Path | None = None,
+    mesh_dirs: Sequence[str | Path] = (),
+) -> Problem:
     """Validate a problem given as text; JSON when ``source`` ends in ``.json``, YAML otherwise.
 
     Args:
@@ -83,39 +60,21 @@ def load_problem_text(text: str, source: str = "<text>", *, base_dir: str | Path
         source: its name, for messages and the default problem name.
         base_dir: where relative paths (robot, meshes) start; default: the
             current directory.
+        mesh_dirs: as for :func:`load_problem`.
 
     Raises:
         ProblemError: the text is not YAML/JSON or the problem is invalid.
     """
-    return problem_from_dict(_parse(text, source), source, base_dir=base_dir)
+    return problem_from_dict(_parse(text, source), source, base_dir=base_dir, mesh_dirs=mesh_dirs)
 
 
 def _parse(text: str, source: str) -> dict[str, Any]:
     if not text.strip():
         raise ProblemError("the file is empty; expected a mapping with at least 'tasks'", source=source)
     if source.lower().endswith(".json"):
-        try:
-            raw = json.loads(text, object_pairs_hook=_unique_pairs)
-        except RecursionError:
-            raise ProblemError("not valid JSON: nested too deeply", source=source) from None
-        except json.JSONDecodeError as exc:
-            raise ProblemError(
-                f"not valid JSON: line {exc.lineno}, column {exc.colno}: {exc.msg}", source=source
-            ) from None
+        raw = parse_json(text, source, ProblemError)
     else:
-        try:
-            raw = yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
-        except yaml.MarkedYAMLError as exc:
-            mark = exc.problem_mark or exc.context_mark
-            where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-            raise ProblemError(
-                f"not valid YAML: {where}{exc.problem or exc.context}", source=source
-            ) from None
-        except yaml.YAMLError as exc:
-            problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-            raise ProblemError(f"not valid YAML: {problem}", source=source) from None
-        except RecursionError:
-            raise ProblemError("not valid YAML: nested too deeply", source=source) from None
+        raw = parse_yaml(text, source, ProblemError)
     if raw is None:
         raise ProblemError("the file has no content; expected a mapping with at least 'tasks'", source=source)
     if not isinstance(raw, dict):
@@ -124,17 +83,12 @@ def _parse(text: str, source: str) -> dict[str, Any]:
     return raw
 
 
-def _unique_pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in pairs:
-        if key in out:
-            raise json.JSONDecodeError(f"duplicate key {key!r}", "", 0)
-        out[key] = value
-    return out
-
-
-def problem_from_dict(raw: Any, source: str = "", *, base_dir: str | Path | None = None) -> Problem:
+def problem_from_dict(
+    raw: Any, source: str = "", *, base_dir: str | Path | None = None, mesh_dirs: Sequence[str | Path] = ()
+) -> Problem:
     """Validate a problem given as plain data (what a YAML or JSON file holds, or :func:`dump` gives).
+
+    ``base_dir`` and ``mesh_dirs`` are as for :func:`load_problem_text`.
 
     Raises:
         ProblemError: the problem is invalid.
@@ -146,7 +100,7 @@ def problem_from_dict(raw: Any, source: str = "", *, base_dir: str | Path | None
         field, message, expected = explain(errors[0])
         more = f" (and {len(errors) - 1} more errors)" if len(errors) > 1 else ""
         raise ProblemError(message + more, source=source, field=field, expected=expected) from None
-    return build(spec, source, Path(base_dir) if base_dir is not None else None)
+    return build(spec, source, Path(base_dir) if base_dir is not None else None, mesh_dirs)
 
 
 def field_path(loc: tuple[int | str, ...]) -> str:
@@ -196,6 +150,10 @@ _EXPECTED = {
     "dict_type": "a mapping of keys to values",
     "model_attributes_type": "a mapping of keys to values",
 }
+_OWN_MESSAGE = {  # errors of the schema's own checks: their message says what was expected
+    "empty_mapping": "some of its keys, or the key left out",
+    "out_of_range": "a value within the documented range (docs/problem-format.md)",
+}
 
 
 def explain(error: Any) -> tuple[str, str, str]:
@@ -209,6 +167,8 @@ def explain(error: Any) -> tuple[str, str, str]:
         return field, "required key is missing", _EXPECTED[kind]
     if kind in _EXPECTED:
         return field, f"expected {_EXPECTED[kind]}, got {got}", _EXPECTED[kind]
+    if kind in _OWN_MESSAGE:
+        return field, str(error["msg"]), _OWN_MESSAGE[kind]
     if kind == "greater_than":
         expected = "a positive number" if ctx["gt"] == 0 else f"a number > {ctx['gt']}"
         return field, f"expected {expected}, got {got}", expected
@@ -217,6 +177,9 @@ def explain(error: Any) -> tuple[str, str, str]:
     if kind == "too_short":
         expected = f"at least {ctx['min_length']} item(s)"
         return field, f"expected {expected}, got {ctx['actual_length']}", expected
+    if kind == "too_long":
+        expected = f"at most {ctx['max_length']} item(s)"
+        return field, f"expected {expected}, got {ctx.get('actual_length', 'more')}", expected
     if kind in ("union_tag_invalid", "union_tag_not_found"):
         tags = SHAPE_TYPES if field.endswith("shape") else RELATION_TYPES
         known = ", ".join(tags)
@@ -230,8 +193,11 @@ def dump(problem: Problem) -> dict[str, Any]:
     """A problem as plain data (dicts, lists, strings, numbers) in the file layout.
 
     Poses are written as 7 numbers (x y z qx qy qz qw) and paths as the absolute
-    paths the problem holds, so ``problem_from_dict(dump(p), p.source)`` equals ``p``.
+    paths the problem holds (with their folders in ``mesh_dirs``), so
+    ``problem_from_dict(dump(p), p.source)`` equals ``p``.
     """
+    shapes = [o.shape for o in problem.scene.obstacles] + [o.shape for o in problem.objects]
+    folders = sorted({str(Path(s.path).parent) for s in shapes if isinstance(s, Mesh)})
     start: dict[str, Any] = {"base": list(problem.start.base)}
     for side in ("left", "right"):
         joints = getattr(problem.start, side)
@@ -241,6 +207,7 @@ def dump(problem: Problem) -> dict[str, Any]:
         "name": problem.name,
         "description": problem.description,
         "robot": problem.robot,
+        **({"mesh_dirs": folders} if folders else {}),
         "start": start,
         "scene": {
             "obstacles": [

@@ -17,6 +17,7 @@ from pydantic import (
     AfterValidator,
     AllowInfNan,
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
     Strict,
@@ -33,10 +34,32 @@ QUATERNION_TOLERANCE = 1e-2
 
 POSE_HELP = "6 numbers (x y z roll pitch yaw) or 7 (x y z qx qy qz qw)"
 
+# Bounds on what a file may say (documented in docs/problem-format.md).
+MAX_COORDINATE = 1000.0
+"""The largest |x|, |y|, |z| of any position [m]."""
+MAX_ANGLE = 2.0 * math.pi
+"""The largest |roll|, |pitch|, |yaw| of a pose or base pose [rad]."""
+MIN_SIZE, MAX_SIZE = 1e-4, 100.0
+"""The range of box sides, radii and lengths [m] (0.1 mm to 100 m)."""
+MIN_SCALE, MAX_SCALE = 1e-6, 1e6
+"""The range of mesh scale factors."""
+MAX_POSES = 10_000
+"""The most poses of one pose set (pre, post, keyframes, base_post)."""
+MAX_ITEMS = 10_000
+"""The most obstacles, objects, tasks, relations or contact pairs; the most grasps of an object."""
+
 Number = Annotated[float, Strict(), AllowInfNan(False)]
-Positive = Annotated[float, Strict(), AllowInfNan(False), Field(gt=0)]
 Name = Annotated[str, StringConstraints(pattern=r"^[A-Za-z0-9_.\-]+$")]
 Text = Annotated[str, Strict()]
+
+
+def _within(value: float, bound: float, what: str, unit: str) -> None:
+    if abs(value) > bound:
+        raise PydanticCustomError(
+            "out_of_range",
+            "{what} = {value} {unit} is outside [-{bound}, {bound}] {unit}",
+            {"what": what, "value": f"{value:.6g}", "unit": unit, "bound": f"{bound:.6g}"},
+        )
 
 
 def _pose_check(values: list[float]) -> list[float]:
@@ -44,6 +67,11 @@ def _pose_check(values: list[float]) -> list[float]:
         raise PydanticCustomError(
             "pose_length", "expected {help}, got {count}", {"help": POSE_HELP, "count": len(values)}
         )
+    for what, value in zip(("x", "y", "z"), values, strict=False):
+        _within(value, MAX_COORDINATE, what, "m")
+    if len(values) == 6:
+        for what, value in zip(("roll", "pitch", "yaw"), values[3:], strict=True):
+            _within(value, MAX_ANGLE, what, "rad")
     if len(values) == 7:
         norm = math.sqrt(sum(v * v for v in values[3:]))
         if abs(norm - 1.0) > QUATERNION_TOLERANCE:
@@ -63,6 +91,39 @@ PoseValues = Annotated[
 ]
 
 
+def _range(low: float, high: float, what: str, unit: str) -> Callable[[float], float]:
+    def check(value: float) -> float:
+        if not low <= value <= high:
+            raise PydanticCustomError(
+                "out_of_range",
+                "expected {what} from {low} to {high}{unit}, got {value}",
+                {"what": what, "low": f"{low:g}", "high": f"{high:g}", "unit": unit, "value": f"{value:.6g}"},
+            )
+        return value
+
+    return check
+
+
+Size = Annotated[
+    Number,
+    AfterValidator(_range(MIN_SIZE, MAX_SIZE, "a size", " m")),
+    Field(json_schema_extra={"minimum": MIN_SIZE, "maximum": MAX_SIZE}),
+]
+Scale = Annotated[
+    Number,
+    AfterValidator(_range(MIN_SCALE, MAX_SCALE, "a scale factor", "")),
+    Field(json_schema_extra={"minimum": MIN_SCALE, "maximum": MAX_SCALE}),
+]
+
+
+def _base_check(values: list[float]) -> list[float]:
+    _length(3, "3 numbers: x [m], y [m], yaw [rad]")(values)
+    _within(values[0], MAX_COORDINATE, "x", "m")
+    _within(values[1], MAX_COORDINATE, "y", "m")
+    _within(values[2], MAX_ANGLE, "yaw", "rad")
+    return values
+
+
 def _length(count: int, what: str) -> Callable[[list[Any]], list[Any]]:
     def check(values: list[Any]) -> list[Any]:
         if len(values) != count:
@@ -80,16 +141,16 @@ def _items(count: int, description: str) -> dict[str, Any]:
 
 BaseValues = Annotated[
     list[Number],
-    AfterValidator(_length(3, "3 numbers: x [m], y [m], yaw [rad]")),
+    AfterValidator(_base_check),
     Field(json_schema_extra=_items(3, "x [m], y [m], yaw [rad]")),
 ]
 SizeValues = Annotated[
-    list[Positive],
+    list[Size],
     AfterValidator(_length(3, "3 numbers: x y z [m]")),
     Field(json_schema_extra=_items(3, "full side lengths x y z [m]")),
 ]
 ScaleValues = Annotated[
-    list[Positive],
+    list[Scale],
     AfterValidator(_length(3, "3 numbers: x y z scale factors")),
     Field(json_schema_extra=_items(3, "x y z scale factors")),
 ]
@@ -128,6 +189,22 @@ class FileModel(BaseModel):
         return data
 
 
+def _not_empty(model: type[FileModel]) -> BeforeValidator:
+    """A mapping that may be left out for its default, but not given empty (``agents: {}``)."""
+
+    def check(data: Any) -> Any:
+        if isinstance(data, dict) and not data:
+            known = ", ".join(f.alias or n for n, f in model.model_fields.items())
+            raise PydanticCustomError(
+                "empty_mapping",
+                "an empty mapping; expected some of its keys ({known}), or the key left out for its default",
+                {"known": known},
+            )
+        return data
+
+    return BeforeValidator(check)
+
+
 class BoxSpec(FileModel):
     """A box centred on its frame."""
 
@@ -139,15 +216,15 @@ class CylinderSpec(FileModel):
     """A cylinder along its frame's z axis, centred on the frame."""
 
     type: Literal["cylinder"]
-    radius: Positive = Field(description="[m]")
-    length: Positive = Field(description="[m], along z")
+    radius: Size = Field(description="[m]")
+    length: Size = Field(description="[m], along z")
 
 
 class SphereSpec(FileModel):
     """A sphere centred on its frame."""
 
     type: Literal["sphere"]
-    radius: Positive = Field(description="[m]")
+    radius: Size = Field(description="[m]")
 
 
 class MeshSpec(FileModel):
@@ -184,7 +261,7 @@ class ObjectFileSpec(FileModel):
     name: Name
     shape: ShapeSpec
     pose: PoseValues = Field(description="initial world pose")
-    grasps: list[GraspSpec] = Field(min_length=1)
+    grasps: list[GraspSpec] = Field(min_length=1, max_length=MAX_ITEMS)
     rests_on: Name | None = Field(
         None, description="another object this one rests on (or in): it moves with it until grasped itself"
     )
@@ -202,13 +279,19 @@ class TaskFileSpec(FileModel):
 
     name: Name
     object: Name
-    agents: AgentsNeed = Field(default_factory=AgentsNeed)
-    pre: list[PoseValues] = Field(default_factory=list, description="empty: wherever the object is")
-    post: list[PoseValues] = Field(min_length=1)
+    agents: Annotated[AgentsNeed, _not_empty(AgentsNeed)] = Field(default_factory=AgentsNeed)
+    pre: list[PoseValues] = Field(
+        default_factory=list, max_length=MAX_POSES, description="empty: wherever the object is"
+    )
+    post: list[PoseValues] = Field(min_length=1, max_length=MAX_POSES)
     motion: Literal["free", "linear", "still", "keyframes"] = "free"
-    keyframes: list[PoseValues] = Field(default_factory=list, description="for motion: keyframes")
+    keyframes: list[PoseValues] = Field(
+        default_factory=list, max_length=MAX_POSES, description="for motion: keyframes"
+    )
     base_post: list[BaseValues] = Field(
-        default_factory=list, description="for motion: still, base poses [x, y, yaw] to end in"
+        default_factory=list,
+        max_length=MAX_POSES,
+        description="for motion: still, base poses [x, y, yaw] to end in",
     )
     hold: StrictBool = Field(False, description="a container task: hold the object at post")
 
@@ -245,14 +328,18 @@ class StartSpec(FileModel):
     """The robot's start; arms left out start at the robot's home."""
 
     base: BaseValues = Field(default_factory=lambda: [0.0, 0.0, 0.0])
-    left: list[Number] | None = Field(None, description="joint values [rad], shoulder to wrist")
-    right: list[Number] | None = Field(None, description="joint values [rad], shoulder to wrist")
+    left: list[Number] | None = Field(
+        None, max_length=100, description="joint values [rad], shoulder to wrist"
+    )
+    right: list[Number] | None = Field(
+        None, max_length=100, description="joint values [rad], shoulder to wrist"
+    )
 
 
 class SceneSpec(FileModel):
     """The static world."""
 
-    obstacles: list[ObstacleSpec] = Field(default_factory=list)
+    obstacles: list[ObstacleSpec] = Field(default_factory=list, max_length=MAX_ITEMS)
 
 
 class ProblemFile(FileModel):
@@ -263,12 +350,17 @@ class ProblemFile(FileModel):
     robot: Annotated[str, StringConstraints(min_length=1)] = Field(
         "bmm17", description="a built-in robot name or an agents YAML path relative to this file"
     )
-    start: StartSpec = Field(default_factory=StartSpec)
-    scene: SceneSpec = Field(default_factory=SceneSpec)
-    objects: list[ObjectFileSpec] = Field(default_factory=list)
-    tasks: list[TaskFileSpec] = Field(min_length=1)
-    relations: list[RelationSpec] = Field(default_factory=list)
-    allowed_contacts: list[NamePair] = Field(default_factory=list)
+    mesh_dirs: list[Annotated[str, StringConstraints(min_length=1)]] = Field(
+        default_factory=list,
+        max_length=100,
+        description="folders (relative to this file) besides its own that mesh paths may lie in",
+    )
+    start: Annotated[StartSpec, _not_empty(StartSpec)] = Field(default_factory=StartSpec)
+    scene: Annotated[SceneSpec, _not_empty(SceneSpec)] = Field(default_factory=SceneSpec)
+    objects: list[ObjectFileSpec] = Field(default_factory=list, max_length=MAX_ITEMS)
+    tasks: list[TaskFileSpec] = Field(min_length=1, max_length=MAX_ITEMS)
+    relations: list[RelationSpec] = Field(default_factory=list, max_length=MAX_ITEMS)
+    allowed_contacts: list[NamePair] = Field(default_factory=list, max_length=MAX_ITEMS)
 
 
 def problem_json_schema() -> dict[str, Any]:

@@ -8,12 +8,12 @@ the field path.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from bmmplan.errors import RobotError
+from bmmplan.reading import PROBLEM_LIMIT, parse_yaml, read_text, size_limit
 
 
 class _Strict(BaseModel):
@@ -56,18 +56,20 @@ def _field_path(loc: tuple[int | str, ...]) -> str:
     return out
 
 
+def _read_yaml(path: Path, expected: str) -> Any:
+    """A robot file's YAML data, read with the bounds and the strict loader of :mod:`bmmplan.reading`."""
+    text = read_text(path, expected=expected, limit=size_limit(PROBLEM_LIMIT), error=RobotError)
+    return parse_yaml(text, str(path), RobotError)
+
+
 def load_agents_spec(path: Path) -> AgentsSpec:
     """Read and validate an agents YAML file.
 
     Raises:
-        RobotError: the file is missing, not YAML, or a field is wrong.
+        RobotError: the file is missing, not a regular file, too large, not
+            YAML, or a field is wrong.
     """
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise RobotError(f"cannot read agents description: {exc.strerror}", source=str(path)) from None
-    except yaml.YAMLError as exc:
-        raise RobotError(f"not valid YAML: {exc}", source=str(path)) from None
+    raw = _read_yaml(path, "an agents description (.yaml or .yml)")
     if not isinstance(raw, dict):
         raise RobotError("expected a mapping at the top level", source=str(path))
     try:
@@ -83,10 +85,7 @@ def load_disabled_pairs(path: Path) -> list[tuple[str, str]]:
     Raises:
         RobotError: the file is missing or malformed.
     """
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise RobotError(f"cannot read disabled collision pairs: {exc}", source=str(path)) from None
+    raw = _read_yaml(path, "a disabled-collision file (.yaml)")
     pairs = raw.get("pairs") if isinstance(raw, dict) else None
     if not isinstance(pairs, list) or not all(
         isinstance(p, list) and len(p) == 2 and all(isinstance(n, str) for n in p) for p in pairs

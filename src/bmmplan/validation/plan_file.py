@@ -7,7 +7,6 @@ the field; what is merely wrong about the plan is left to the checks.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -18,6 +17,7 @@ from pydantic import ValidationError
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray, Pose, parse_pose
 from bmmplan.problem.loading import explain
+from bmmplan.reading import SOLUTION_LIMIT, parse_json, read_text, size_limit
 from bmmplan.robot.agents import Agent, parse_agent_set
 from bmmplan.validation.schema import FORMAT, EventModel, HeldModel, SegmentModel, SolutionModel
 
@@ -126,26 +126,14 @@ def read_solution(path: str | Path) -> PlanFile:
     """Read and check the shape of a ``solution.json``.
 
     Raises:
-        SolutionFileError: the file is missing, unreadable, not JSON or malformed.
+        SolutionFileError: the file is missing, not a regular file, larger than
+            :data:`~bmmplan.reading.SOLUTION_LIMIT` (see
+            :func:`~bmmplan.reading.size_limit`), unreadable, not JSON or malformed.
     """
-    p, source = Path(path), str(path)
-    if p.is_dir():
-        raise SolutionFileError("is a directory; expected a solution.json file", source=source)
-    try:
-        raw = json.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SolutionFileError("file not found; expected a solution.json file", source=source) from None
-    except OSError as exc:
-        raise SolutionFileError(f"cannot read the file: {exc.strerror}", source=source) from None
-    except UnicodeDecodeError:
-        raise SolutionFileError("not UTF-8 text; expected JSON", source=source) from None
-    except (json.JSONDecodeError, RecursionError) as exc:
-        where = (
-            f"line {exc.lineno}, column {exc.colno}: {exc.msg}"
-            if isinstance(exc, json.JSONDecodeError)
-            else ""
-        )
-        raise SolutionFileError(f"not valid JSON: {where or 'nested too deeply'}", source=source) from None
+    source = str(path)
+    expected = "a solution.json file"
+    text = read_text(path, expected=expected, limit=size_limit(SOLUTION_LIMIT), error=SolutionFileError)
+    raw = parse_json(text, source, SolutionFileError)
     return parse_solution(raw, source)
 
 

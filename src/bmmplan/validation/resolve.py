@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
+from bmmplan.problem.build import problem_robot
 from bmmplan.problem.loading import load_problem
 from bmmplan.problem.model import Problem
 from bmmplan.robot.robot import Robot
@@ -18,9 +20,18 @@ def load_problem_spec(spec: str) -> Problem:
         ProblemError: a bad file, or neither a file nor a scenario name (the message lists the scenarios).
     """
     path = Path(spec)
-    if path.exists() or path.suffix in (".yaml", ".yml", ".json"):
+    if _probe(path.exists) or path.suffix in (".yaml", ".yml", ".json"):
         return load_problem(path)
     return load_problem(scenario_path(spec))
+
+
+def _probe(test: Callable[[], bool]) -> bool:
+    """``test()`` (``path.exists``, ``path.is_file``); True for a name the system refuses
+    (too long, a NUL), so that the loader says why."""
+    try:
+        return test()
+    except (OSError, ValueError):
+        return True
 
 
 def resolve_problem(plan: PlanFile) -> Problem:
@@ -41,7 +52,7 @@ def resolve_problem(plan: PlanFile) -> Problem:
     if plan.source and not path.is_absolute():
         candidates.append(Path(plan.source).parent / path)
     for candidate in candidates:
-        if candidate.is_file():
+        if _probe(candidate.is_file):
             return load_problem(candidate)
     if spec in scenario_names():
         return load_problem(scenario_path(spec))
@@ -58,11 +69,9 @@ def robot_for(problem: Problem) -> Robot:
     """The problem's robot: a built-in name or an agents file.
 
     Raises:
-        RobotError: unknown robot or bad description.
+        RobotError: unknown robot or bad description (naming the problem file and the robot file).
     """
-    if Path(problem.robot).suffix in (".yaml", ".yml"):
-        return Robot.load(problem.robot)
-    return Robot.builtin(problem.robot)
+    return problem_robot(problem)
 
 
 def check_against(plan: PlanFile, problem: Problem, robot: Robot) -> None:

@@ -1,0 +1,57 @@
+"""Where objects and grasps may be: grasps near their object, objects above the floor.
+
+Both checks catch a mistyped number that the schema's bounds let through (a
+grasp 100 m from its object, an object 50 m below the floor). They use the
+object's shape exactly; a mesh by its vertices (its grasps by its bounding box).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bmmplan.geometry import FloatArray, Pose
+from bmmplan.robot.scene import Box, Cylinder, Mesh, Shape, Sphere
+
+MAX_GRASP_DISTANCE = 0.3
+"""How far a grasp's end-effector frame may be from its object's surface [m]."""
+FLOOR_TOLERANCE = 0.01
+"""How far below the floor (z = 0) an object's lowest point may reach [m]."""
+
+
+def distance_to_shape(shape: Shape, point: FloatArray) -> float:
+    """Distance [m] from a point in the shape's frame, shape (3,), to the shape (0 inside it)."""
+    p = np.asarray(point, dtype=float)
+    if isinstance(shape, Box):
+        return float(np.linalg.norm(np.maximum(np.abs(p) - 0.5 * np.asarray(shape.size), 0.0)))
+    if isinstance(shape, Cylinder):
+        radial = max(float(np.hypot(p[0], p[1])) - shape.radius, 0.0)
+        axial = max(abs(float(p[2])) - 0.5 * shape.length, 0.0)
+        return float(np.hypot(radial, axial))
+    if isinstance(shape, Sphere):
+        return max(float(np.linalg.norm(p)) - shape.radius, 0.0)
+    lo, hi = _mesh_box(shape)
+    return float(np.linalg.norm(np.maximum(np.maximum(lo - p, p - hi), 0.0)))
+
+
+def lowest_point(shape: Shape, pose: Pose) -> float:
+    """The lowest world z [m] of the shape at ``pose``."""
+    rot = np.asarray(pose.rotation(), dtype=float)
+    z = float(pose.position[2])
+    if isinstance(shape, Box):
+        return z - 0.5 * float(np.abs(rot[2]) @ np.asarray(shape.size))
+    if isinstance(shape, Cylinder):
+        axis_z = abs(float(rot[2, 2]))
+        return z - 0.5 * shape.length * axis_z - shape.radius * float(np.sqrt(max(0.0, 1.0 - axis_z**2)))
+    if isinstance(shape, Sphere):
+        return z - shape.radius
+    vertices = _mesh_vertices(shape)
+    return z + float(np.min(vertices @ rot[2]))
+
+
+def _mesh_vertices(mesh: Mesh) -> FloatArray:
+    return np.asarray(mesh.to_coal().vertices(), dtype=float).reshape(-1, 3)
+
+
+def _mesh_box(mesh: Mesh) -> tuple[FloatArray, FloatArray]:
+    vertices = _mesh_vertices(mesh)
+    return vertices.min(axis=0), vertices.max(axis=0)

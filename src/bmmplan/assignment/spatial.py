@@ -81,12 +81,17 @@ class SpatialSettings:
     constrained: ConstrainedSettings = field(default_factory=lambda: ConstrainedSettings(resolution=0.005))
 
 
+class _OutOfTime(Exception):
+    """The search's deadline passed during a spatial check (never leaves :meth:`SpatialChecker.check`)."""
+
+
 @dataclass(frozen=True)
 class SpatialOutcome:
     """Key frames for a node, or the reason it is pruned."""
 
     keyframes: KeyFrames | None
     reason: PruneReason | None
+    timed_out: bool = False  # the search's deadline passed first: the node is neither pruned nor admitted
 
     @property
     def ok(self) -> bool:
@@ -130,18 +135,36 @@ class SpatialChecker:
         self.rng = rng or np.random.default_rng(0)
         self.checkers = checkers or CheckerCache(robot, self.settings.padding)
         self.stats = SpatialStats()
+        self._deadline = math.inf
 
-    def check(self, task: TaskSpec, agent_set: AgentSet, state: WorldState) -> SpatialOutcome:
+    def check(
+        self, task: TaskSpec, agent_set: AgentSet, state: WorldState, deadline: float = math.inf
+    ) -> SpatialOutcome:
         """Key frames for (task, agent set) from ``state``, or the first reason it fails.
 
         Every grip candidate and grasp combination is tried in order; the reason
         reported on failure is the one of the first combination.
+
+        Args:
+            task, agent_set, state: the node to check.
+            deadline: ``time.perf_counter()`` value after which no further grip,
+                grasp, post pose or base pose is tried; the outcome is then
+                ``timed_out`` (whatever the number of poses, the check ends soon after).
         """
         t0 = time.perf_counter()
+        self._deadline = deadline
         try:
             return self._check(task, agent_set, state)
+        except _OutOfTime:
+            why = PruneReason(Rule.IK, "the search's time limit ran out during the spatial check")
+            return SpatialOutcome(None, why, timed_out=True)
         finally:
             self.stats.time_s += time.perf_counter() - t0
+
+    def _tick(self) -> None:
+        """Raise :class:`_OutOfTime` once the deadline has passed (called before each try)."""
+        if time.perf_counter() > self._deadline:
+            raise _OutOfTime
 
     def _check(self, task: TaskSpec, agent_set: AgentSet, state: WorldState) -> SpatialOutcome:
         self.stats.checks += 1
@@ -155,6 +178,7 @@ class SpatialChecker:
         first: PruneReason | None = None
         for arms in grip_candidates(self.problem, task, agent_set, state):
             for grips in grasp_options(self.problem, task, arms, state):
+                self._tick()
                 outcome = self._try(task, agent_set, state, grips, pre_pose)
                 if outcome.ok:
                     return self._done(outcome)
@@ -190,6 +214,7 @@ class SpatialChecker:
                 q0, approach_set, targets, self.rng, self.settings.lookahead_seeds
             )
             for seed in [g for g in (guided,) if g is not None] + list(seeds):
+                self._tick()
                 again = self._try_from(task, agent_set, state, grips, pre_pose, seed)
                 if again.keyframes is not None and self._lookahead(task, again.keyframes):
                     return dataclasses.replace(
@@ -251,6 +276,7 @@ class SpatialChecker:
             first: PruneReason | None = None
             for post in task.post:
                 for seed, solve_set in self._base_goals(task, agent_set, q_pre):
+                    self._tick()
 
                     def frames(q: FloatArray, post: Pose = post) -> KeyFrames:
                         return KeyFrames(q0, q_pre, q, grips, approach, pre_pose, post)
@@ -273,6 +299,7 @@ class SpatialChecker:
             q_via = via
         q_follow = q_pre if q_via is None else q_via
         for post, request in self._requests(task, pre_pose, grips, q_follow):
+            self._tick()
             if request is None:  # held still with the base staying: nothing moves
                 kf = KeyFrames(q0, q_pre, q_pre, grips, approach, pre_pose, post, q_pre[None, :])
                 return SpatialOutcome(kf, None)
@@ -397,6 +424,7 @@ class SpatialChecker:
         )
         seeds = self.numeric.seeder.seeds(q, agent_set, se3, self.rng, self.settings.lookahead_seeds)
         for seed in [g for g in (guided,) if g is not None] + list(seeds):
+            self._tick()
             again = self._ik(seed, agent_set, targets, checker)
             if not isinstance(again, PruneReason) and self._lookahead(task, keyframes(again)):
                 return again

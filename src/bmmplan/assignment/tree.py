@@ -112,7 +112,7 @@ class AssignmentTree:
             if time.perf_counter() > deadline:
                 return BranchResult(BranchStatus.TIMEOUT)
             _, _, node = heapq.heappop(self._heap)
-            if not self._settle(node):
+            if not self._settle(node, deadline):
                 continue
             if node.depth == len(self.window.tasks):
                 node.status = NodeStatus.LEAF
@@ -168,13 +168,18 @@ class AssignmentTree:
             self._admit(child, symbolic_keyframes(self.problem, task, agent_set, parent.state))
         return child
 
-    def _settle(self, node: Node) -> bool:
-        """Run a reached node's spatial check, if it has not run; False when it prunes."""
+    def _settle(self, node: Node, deadline: float) -> bool:
+        """Run a reached node's spatial check, if it has not run; False when it prunes
+        (or the deadline cut it short: the node is then left unsettled, and the search ends)."""
         if node.task is None or node.keyframes is not None or self.spatial is None:
             return True
         assert node.agent_set is not None and node.parent is not None
         task = self.problem.network.task(node.task)
-        outcome = self.spatial.check(task, node.agent_set, node.parent.state)
+        outcome = self.spatial.check(task, node.agent_set, node.parent.state, deadline)
+        if outcome.timed_out:
+            heapq.heappush(self._heap, (-node.depth, self._seq, node))  # reached again if the search goes on
+            self._seq += 1
+            return False
         if outcome.keyframes is None:
             self._prune(node, outcome.reason)
             return False

@@ -17,6 +17,7 @@ from rich.text import Text
 from bmmplan.api import resolve_problem, robot_for
 from bmmplan.cli.common import MESH_DIR_OPTION, console, fail
 from bmmplan.errors import BmmplanError
+from bmmplan.problem.build import check_against_robot
 from bmmplan.problem.model import Problem
 from bmmplan.robot.robot import Robot
 from bmmplan.scenarios import scenario_description, scenario_names
@@ -75,6 +76,7 @@ def solve(
     try:
         prob = resolve_problem(problem, mesh_dirs=mesh_dir or ())
         robot = robot_for(prob)
+        check_against_robot(prob, robot)  # before anything is printed: bad input is one error line
     except BmmplanError as exc:
         raise fail(str(exc)) from None
     from bmmplan.search import TwoLayerSearch

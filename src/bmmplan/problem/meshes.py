@@ -111,7 +111,8 @@ def _reason(message: str) -> str:
     """The loader's own words from an assimp error (its source location left out)."""
     lines = message.splitlines()
     at = next((i for i, line in enumerate(lines) if line.startswith("message:")), None)
-    kept = (
-        [line for line in lines[at + 1 :] if line and not line.startswith("Hint")] if at is not None else []
-    )
-    return "; ".join(kept) or (lines[-1] if lines else "unknown error")
+    if at is None:
+        return lines[-1] if lines else "unknown error"
+    kept = [lines[at].removeprefix("message:").strip(), *lines[at + 1 :]]
+    kept = [k for k in kept if k and not k.startswith(("Hint", "Could not load resource"))]
+    return "; ".join(kept) or "unknown error"

@@ -43,7 +43,7 @@ MIN_SIZE, MAX_SIZE = 1e-4, 100.0
 """The range of box sides, radii and lengths [m] (0.1 mm to 100 m)."""
 MIN_SCALE, MAX_SCALE = 1e-6, 1e6
 """The range of mesh scale factors."""
-MAX_POSES = 10_000
+MAX_POSES = 100_000
 """The most poses of one pose set (pre, post, keyframes, base_post)."""
 MAX_ITEMS = 10_000
 """The most obstacles, objects, tasks, relations or contact pairs; the most grasps of an object."""

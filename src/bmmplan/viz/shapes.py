@@ -18,6 +18,7 @@ import pinocchio as pin
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
+from bmmplan.reading import MESH_LIMIT, regular_file, size_limit
 from bmmplan.robot.robot import Robot
 from bmmplan.robot.scene import Box, Cylinder, Mesh, Shape, Sphere
 
@@ -69,7 +70,7 @@ def shape_drawable(shape: Shape) -> Drawable | None:
         return Drawable(mg.Cylinder(shape.length, shape.radius), _Z_FROM_Y)
     if isinstance(shape, Sphere):
         return Drawable(mg.Sphere(shape.radius), np.eye(4))
-    if isinstance(shape, Mesh):
+    if isinstance(shape, Mesh):  # a problem's meshes passed bmmplan.problem.meshes at loading
         return _mesh(shape.path, np.asarray(shape.scale, dtype=float))
     return None
 
@@ -117,12 +118,21 @@ def _coal_drawable(obj: pin.GeometryObject) -> Drawable | None:
 
 
 def _mesh(path: str, scale: FloatArray) -> Drawable | None:
+    """A mesh file to embed: only a regular file of a drawable type within the mesh size limit."""
     loader = _MESH_LOADERS.get(Path(path).suffix.lower())
-    if loader is None or not Path(path).is_file():
-        logger.warning("mesh %s: not a readable .obj, .stl or .dae file", path)
+    try:
+        if loader is None:
+            raise BmmplanError("not a .obj, .stl or .dae file")
+        regular_file(path, expected="a mesh file", limit=size_limit(MESH_LIMIT), error=_plain_error)
+    except BmmplanError as exc:
+        logger.warning("mesh %s: left out of the replay: %s", path, exc)
         return None
     intrinsic = np.diag([*scale, 1.0])
     return Drawable(loader.from_file(path), intrinsic)
+
+
+def _plain_error(message: str, source: str = "") -> BmmplanError:
+    return BmmplanError(message)
 
 
 def path_name(name: str) -> str:

@@ -1,0 +1,11 @@
+# hostile input: a start base x of 1e9 m
+start: {base: [1.0e9, 0.0, 0.0]}
+objects:
+  - name: ball
+    shape: {type: sphere, radius: 0.05}
+    pose: [1.0, 0.0, 1.0, 0, 0, 0]
+    grasps: [{name: top, pose: [0, 0, 0.05, 3.14159, 0, 0]}]
+tasks:
+  - name: lift
+    object: ball
+    post: [[1.0, 0.0, 1.2, 0, 0, 0]]

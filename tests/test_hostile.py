@@ -16,6 +16,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -165,6 +166,12 @@ def test_agents_and_solution_files_are_read_with_the_same_bounds(tmp_path: Path)
     for path in (Path("/dev/zero"), tmp_path / "fifo", tmp_path / ("x" * 300 + ".json")):
         with pytest.raises(SolutionFileError):
             read_solution(path)
+    agents = yaml.safe_load((resources.files("bmmplan.robot") / "data" / "bmm17.yaml").read_text())
+    for urdf in ("/dev/zero", "x" * 300 + ".urdf"):
+        (tmp_path / "agents.yaml").write_text(yaml.safe_dump(agents | {"urdf": urdf}))
+        with pytest.raises(RobotError) as robot_info:
+            Robot.load(tmp_path / "agents.yaml")
+        assert robot_info.value.field == "urdf"
     huge = tmp_path / "solution.json"
     huge.write_text('{"format": ' + "9" * 5000 + "}")
     with pytest.raises(SolutionFileError) as info:
@@ -366,3 +373,27 @@ def test_mutated_problem_never_crashes_check_or_solve(raw: dict[str, Any], tmp_p
     solve = run_cli("solve", str(path), "--time-limit", "1", "--no-viz", "--out", str(tmp_path / "out"))
     assert_clean(solve, (0, 1, 2))
     assert (check.code == 2) == (solve.code == 2)  # solve refuses exactly what check refuses
+
+
+def test_the_documented_limits_are_those_of_the_code() -> None:
+    """docs/problem-format.md states the size, value, coordinate, size-range, grasp and floor limits the code uses."""
+    from bmmplan import reading
+    from bmmplan.problem import placement, schema
+
+    doc = (Path(__file__).parents[1] / "docs" / "problem-format.md").read_text()
+    stated = [
+        f"at most **{reading.PROBLEM_LIMIT // reading.MB} MB**",
+        f"meshes {reading.MESH_LIMIT // reading.MB} MB, solution files {reading.SOLUTION_LIMIT // reading.MB} MB",
+        reading.LIMIT_ENV,
+        f"at most {reading.MAX_YAML_VALUES:,} values",
+        f"at most {schema.MAX_ITEMS:,} obstacles",
+        f"at most {schema.MAX_POSES:,} poses per pose set",
+        f"within ±{schema.MAX_COORDINATE:g} m",
+        "within ±2π rad",
+        f"from {schema.MIN_SIZE * 1000:g} mm to {schema.MAX_SIZE:g} m",
+        f"within {placement.MAX_GRASP_DISTANCE:g} m of its object's surface",
+        f"more than {placement.FLOOR_TOLERANCE * 100:g} cm below the floor",
+    ]
+    assert 2 * math.pi == schema.MAX_ANGLE
+    for text in stated:
+        assert text in doc, text

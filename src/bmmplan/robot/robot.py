@@ -14,6 +14,7 @@ import pinocchio as pin
 
 from bmmplan.errors import RobotError
 from bmmplan.geometry import FloatArray, Pose
+from bmmplan.reading import MESH_LIMIT, regular_file, size_limit
 from bmmplan.robot.agents import AGENT_SET_ORDER, ARMS, Agent, AgentSet
 from bmmplan.robot.description import AgentsSpec, load_agents_spec, load_disabled_pairs
 
@@ -120,8 +121,11 @@ class Robot:
         path = Path(agents_path)
         spec = load_agents_spec(path)
         urdf = path.parent / spec.urdf
-        if not urdf.is_file():
-            raise RobotError(f"URDF file {spec.urdf!r} not found", source=str(path), field="urdf")
+
+        def urdf_error(message: str, source: str = "") -> RobotError:
+            return RobotError(f"URDF file {spec.urdf!r}: {message}", source=str(path), field="urdf")
+
+        regular_file(urdf, expected="a URDF file", limit=size_limit(MESH_LIMIT), error=urdf_error)
         return Robot(urdf, spec, source=str(path))
 
     @staticmethod

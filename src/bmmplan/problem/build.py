@@ -36,7 +36,7 @@ from bmmplan.problem.model import (
     TaskSpec,
 )
 from bmmplan.problem.network import check_network, same_pose
-from bmmplan.problem.placement import FLOOR_TOLERANCE, MAX_GRASP_DISTANCE, distance_to_shape, lowest_point
+from bmmplan.problem.placement import check_above_floor, check_grasps
 from bmmplan.problem.schema import (
     ConcurrenceSpec,
     ImmediacySpec,
@@ -189,27 +189,10 @@ class _Context:
             seen[g.name] = j
         grasps = tuple(Grasp(g.name, to_pose(g.pose), Agent(g.arm) if g.arm else None) for g in spec.grasps)
         shape = self.shape(spec.shape, f"{field}.shape")
-        for j, grasp in enumerate(grasps):
-            gap = distance_to_shape(shape, np.asarray(grasp.object_to_ee.position))
-            if gap > MAX_GRASP_DISTANCE:
-                raise self.error(
-                    f"{field}.grasps[{j}].pose",
-                    f"the grasp is {gap:.6g} m from the surface of {spec.name!r}",
-                    f"an end-effector position within {MAX_GRASP_DISTANCE:g} m of the object (in its frame)",
-                )
         obj = ObjectSpec(spec.name, shape, to_pose(spec.pose), grasps, spec.rests_on)
-        self.above_floor(obj, obj.pose, f"{field}.pose")
+        check_grasps(obj, field, self.error)
+        check_above_floor(obj, obj.pose, f"{field}.pose", self.error)
         return obj
-
-    def above_floor(self, obj: ObjectSpec, pose: Pose, field: str) -> None:
-        """The object at ``pose`` does not reach below the floor."""
-        low = lowest_point(obj.shape, pose)
-        if low < -FLOOR_TOLERANCE:
-            raise self.error(
-                field,
-                f"{obj.name!r} would reach {-low:.6g} m below the floor (z = 0)",
-                f"a pose that keeps the object above the floor (within {FLOOR_TOLERANCE:g} m)",
-            )
 
     def supports(self, objects: tuple[ObjectSpec, ...]) -> None:
         """Every ``rests_on`` names another object, and no object rests on itself through others."""
@@ -267,7 +250,7 @@ class _Context:
         keyframes = tuple(to_pose(p) for p in spec.keyframes)
         for key, poses in (("pre", pre), ("post", post), ("keyframes", keyframes)):
             for k, pose in enumerate(poses):
-                self.above_floor(obj, pose, f"{field}.{key}[{k}]")
+                check_above_floor(obj, pose, f"{field}.{key}[{k}]", self.error)
         if motion is MotionKind.STILL and pre and not _same_set(pre, post):
             raise self.error(
                 f"{field}.post",

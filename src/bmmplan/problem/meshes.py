@@ -11,21 +11,19 @@ kept in the problem, so only those are ever read again or drawn in ``replay.html
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from bmmplan.errors import ProblemError
+from bmmplan.problem.placement import ErrorAt
 from bmmplan.problem.schema import MAX_SIZE, MIN_SIZE
 from bmmplan.reading import MESH_LIMIT, regular_file, size_limit
 from bmmplan.robot.scene import Mesh
 
 MESH_TYPES = (".obj", ".stl", ".dae")
 """The mesh file types both the collision checker and the replay read."""
-
-ErrorAt = Callable[[str, str, str], ProblemError]
-"""Builds the error of a field: ``error(field, message, expected)``."""
 
 
 def mesh_roots(

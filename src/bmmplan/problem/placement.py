@@ -7,15 +7,55 @@ object's shape exactly; a mesh by its vertices (its grasps by its bounding box).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
+from bmmplan.errors import ProblemError
 from bmmplan.geometry import FloatArray, Pose
+from bmmplan.problem.model import ObjectSpec
 from bmmplan.robot.scene import Box, Cylinder, Mesh, Shape, Sphere
 
 MAX_GRASP_DISTANCE = 0.3
 """How far a grasp's end-effector frame may be from its object's surface [m]."""
 FLOOR_TOLERANCE = 0.01
 """How far below the floor (z = 0) an object's lowest point may reach [m]."""
+
+
+ErrorAt = Callable[[str, str, str], ProblemError]
+"""Builds the error of a field: ``error(field, message, expected)``."""
+
+
+def check_grasps(obj: ObjectSpec, field: str, error: ErrorAt) -> None:
+    """Every grasp of the object (at ``field``) lies within :data:`MAX_GRASP_DISTANCE` of it.
+
+    Raises:
+        ProblemError: at ``{field}.grasps[j].pose``, naming the distance.
+    """
+    for j, grasp in enumerate(obj.grasps):
+        gap = distance_to_shape(obj.shape, np.asarray(grasp.object_to_ee.position))
+        if gap > MAX_GRASP_DISTANCE:
+            raise error(
+                f"{field}.grasps[{j}].pose",
+                f"the grasp is {gap:.6g} m from the surface of {obj.name!r}",
+                f"an end-effector position within {MAX_GRASP_DISTANCE:g} m of the object (in its frame)",
+            )
+
+
+def check_above_floor(obj: ObjectSpec, pose: Pose, field: str, error: ErrorAt) -> None:
+    """The object at ``pose`` (a pose given at ``field``) reaches no more than
+    :data:`FLOOR_TOLERANCE` below the floor.
+
+    Raises:
+        ProblemError: at ``field``, naming how far below.
+    """
+    low = lowest_point(obj.shape, pose)
+    if low < -FLOOR_TOLERANCE:
+        raise error(
+            field,
+            f"{obj.name!r} would reach {-low:.6g} m below the floor (z = 0)",
+            f"a pose that keeps the object above the floor (within {FLOOR_TOLERANCE:g} m)",
+        )
 
 
 def distance_to_shape(shape: Shape, point: FloatArray) -> float:

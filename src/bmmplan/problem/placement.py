@@ -7,6 +7,7 @@ object's shape exactly; a mesh by its vertices (its grasps by its bounding box).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 
 import numpy as np
@@ -74,7 +75,8 @@ def distance_to_shape(shape: Shape, point: FloatArray) -> float:
 
 
 def lowest_point(shape: Shape, pose: Pose) -> float:
-    """The lowest world z [m] of the shape at ``pose``."""
+    """The lowest world z [m] of the shape at ``pose`` (of a mesh above the floor,
+    a bound from its bounding box that may lie below its lowest point)."""
     rot = np.asarray(pose.rotation(), dtype=float)
     z = float(pose.position[2])
     if isinstance(shape, Box):
@@ -84,14 +86,22 @@ def lowest_point(shape: Shape, pose: Pose) -> float:
         return z - 0.5 * shape.length * axis_z - shape.radius * float(np.sqrt(max(0.0, 1.0 - axis_z**2)))
     if isinstance(shape, Sphere):
         return z - shape.radius
-    vertices = _mesh_vertices(shape)
-    return z + float(np.min(vertices @ rot[2]))
+    lo, hi = _mesh_box(shape)
+    corners = np.array([[a[0], b[1], c[2]] for a in (lo, hi) for b in (lo, hi) for c in (lo, hi)])
+    bound = z + float(np.min(corners @ rot[2]))  # never above the mesh's lowest point
+    if bound >= -FLOOR_TOLERANCE:
+        return bound  # above the floor already: the vertices need not be looked at
+    return z + float(np.min(_mesh_vertices(shape) @ rot[2]))
 
 
+@functools.lru_cache(maxsize=64)
 def _mesh_vertices(mesh: Mesh) -> FloatArray:
+    """The mesh's scaled vertices in its frame, shape (n, 3), read once per mesh."""
     return np.asarray(mesh.to_coal().vertices(), dtype=float).reshape(-1, 3)
 
 
+@functools.lru_cache(maxsize=64)
 def _mesh_box(mesh: Mesh) -> tuple[FloatArray, FloatArray]:
+    """The corners (lowest, highest) of the mesh's bounding box in its frame."""
     vertices = _mesh_vertices(mesh)
     return vertices.min(axis=0), vertices.max(axis=0)

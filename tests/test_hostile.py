@@ -397,3 +397,19 @@ def test_the_documented_limits_are_those_of_the_code() -> None:
     assert 2 * math.pi == schema.MAX_ANGLE
     for text in stated:
         assert text in doc, text
+
+
+@pytest.mark.parametrize("padding", [0, 70_000])
+def test_both_yaml_parsers_are_strict(padding: int) -> None:
+    """Short texts (pure-Python parser) and long ones (libyaml) reject the same things the same way."""
+    from bmmplan.reading import FAST_YAML_FROM, RejectedValue, parse_yaml
+
+    pad = "# " + "x" * padding + "\n"
+    assert (len(pad) >= FAST_YAML_FROM) == (padding > 0)
+    data = parse_yaml(
+        pad + "a: !!binary aGk=\nb: " + "7" * 5000 + "\nc: 2001-12-14\nd: 1e-3\n", "t.yaml", ProblemError
+    )
+    assert isinstance(data["a"], RejectedValue) and isinstance(data["b"], RejectedValue)
+    assert (data["c"], data["d"]) == ("2001-12-14", 0.001)
+    with pytest.raises(ProblemError, match="duplicate key 'a'"):
+        parse_yaml(pad + "a: 1\na: 2\n", "t.yaml", ProblemError)

@@ -9,17 +9,21 @@ is the inverse.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import logging
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 import pinocchio as pin
 
-from bmmplan.errors import ProblemError
+from bmmplan.errors import ProblemError, RobotError
 from bmmplan.geometry import FloatArray, Pose, parse_pose
+from bmmplan.problem.meshes import checked_mesh, mesh_roots
 from bmmplan.problem.model import (
     Approach,
     Grasp,
@@ -33,6 +37,7 @@ from bmmplan.problem.model import (
     TaskSpec,
 )
 from bmmplan.problem.network import check_network, same_pose
+from bmmplan.problem.placement import check_above_floor, check_grasps
 from bmmplan.problem.schema import (
     ApproachSpec,
     ConcurrenceSpec,
@@ -46,24 +51,32 @@ from bmmplan.problem.schema import (
 )
 from bmmplan.robot.agents import ARMS, Agent
 from bmmplan.robot.robot import BUILTIN_ROBOTS, Robot
-from bmmplan.robot.scene import Box, Cylinder, Mesh, Obstacle, Scene, Shape, Sphere
+from bmmplan.robot.scene import Box, Cylinder, Obstacle, Scene, Shape, Sphere
 
 log = logging.getLogger(__name__)
+_T = TypeVar("_T")
 
 
-def build(spec: ProblemFile, source: str = "", base_dir: Path | None = None) -> Problem:
+def build(
+    spec: ProblemFile, source: str = "", base_dir: Path | None = None, mesh_dirs: Sequence[str | Path] = ()
+) -> Problem:
     """The problem a validated file describes.
 
     Args:
         spec: the validated file.
         source: the file's name, for messages and the default problem name.
         base_dir: where relative paths (robot, meshes) start; default: the current directory.
+        mesh_dirs: more folders meshes may lie in (relative to the current
+            directory), besides ``base_dir`` and the file's ``mesh_dirs``.
 
     Raises:
-        ProblemError: a name is unknown or repeated, a path does not exist, or
-            the tasks or task network contradict themselves.
+        ProblemError: a name is unknown or repeated, a path does not exist or
+            leaves the allowed folders, a mesh is unusable, an object or grasp
+            is misplaced, or the tasks or task network contradict themselves.
     """
-    return _Context(source, base_dir if base_dir is not None else Path.cwd()).build(spec)
+    context = _Context(source, base_dir if base_dir is not None else Path.cwd())
+    roots = mesh_roots(context.base_dir, spec.mesh_dirs, mesh_dirs, context.error)
+    return dataclasses.replace(context, mesh_roots=roots).build(spec)
 
 
 @dataclass(frozen=True)
@@ -72,6 +85,7 @@ class _Context:
 
     source: str
     base_dir: Path
+    mesh_roots: tuple[Path, ...] = ()
 
     def error(self, field: str, message: str, expected: str = "") -> ProblemError:
         return ProblemError(message, source=self.source, field=field, expected=expected)
@@ -131,11 +145,18 @@ class _Context:
     def robot(self, value: str) -> str:
         if value in BUILTIN_ROBOTS:
             return value
-        if Path(value).suffix.lower() not in (".yaml", ".yml") and "/" not in value:
+        expected = "a built-in robot name or the path of an agents YAML file (.yaml or .yml)"
+        if Path(value).suffix.lower() not in (".yaml", ".yml"):
+            if "/" not in value and "\\" not in value:
+                raise self.error(
+                    "robot",
+                    f"unknown built-in robot {value!r}; built-in robots: {', '.join(BUILTIN_ROBOTS)}",
+                    expected,
+                )
             raise self.error(
                 "robot",
-                f"unknown built-in robot {value!r}; built-in robots: {', '.join(BUILTIN_ROBOTS)}",
-                "a built-in robot name or the path of an agents YAML file",
+                f"{value!r} is a path but not of an agents YAML file: the name must end in .yaml or .yml",
+                expected,
             )
         return self.file(value, "robot", "agents file")
 
@@ -153,8 +174,8 @@ class _Context:
 
     def shape(self, spec: ShapeSpec, field: str) -> Shape:
         if isinstance(spec, MeshSpec):
-            path = self.file(spec.path, f"{field}.path", "mesh file")
-            return Mesh(path, (spec.scale[0], spec.scale[1], spec.scale[2]))
+            scale = (spec.scale[0], spec.scale[1], spec.scale[2])
+            return checked_mesh(spec.path, scale, self.base_dir, self.mesh_roots, f"{field}.path", self.error)
         if spec.type == "box":
             return Box((spec.size[0], spec.size[1], spec.size[2]))
         if spec.type == "cylinder":
@@ -176,7 +197,10 @@ class _Context:
             for g in spec.grasps
         )
         shape = self.shape(spec.shape, f"{field}.shape")
-        return ObjectSpec(spec.name, shape, to_pose(spec.pose), grasps, spec.rests_on)
+        obj = ObjectSpec(spec.name, shape, to_pose(spec.pose), grasps, spec.rests_on)
+        check_grasps(obj, field, self.error)
+        check_above_floor(obj, obj.pose, f"{field}.pose", self.error)
+        return obj
 
     def supports(self, objects: tuple[ObjectSpec, ...]) -> None:
         """Every ``rests_on`` names another object, and no object rests on itself through others."""
@@ -230,7 +254,11 @@ class _Context:
                 f"base_post is only for motion: still or free, not {spec.motion}",
                 "no base_post, or motion: still or free",
             )
-        pre, post = tuple(to_pose(p) for p in spec.pre), tuple(to_pose(p) for p in spec.post)
+        pre, post = _distinct(to_pose(p) for p in spec.pre), _distinct(to_pose(p) for p in spec.post)
+        keyframes = tuple(to_pose(p) for p in spec.keyframes)
+        for key, poses in (("pre", pre), ("post", post), ("keyframes", keyframes)):
+            for k, pose in enumerate(poses):
+                check_above_floor(obj, pose, f"{field}.{key}[{k}]", self.error)
         if motion is MotionKind.STILL and pre and not _same_set(pre, post):
             raise self.error(
                 f"{field}.post",
@@ -245,8 +273,8 @@ class _Context:
             spec.agents.type,
             spec.agents.count,
             motion,
-            tuple(to_pose(p) for p in spec.keyframes),
-            tuple((b[0], b[1], b[2]) for b in spec.base_post),
+            keyframes,
+            _distinct((b[0], b[1], b[2]) for b in spec.base_post),
             spec.hold,
         )
 
@@ -285,6 +313,11 @@ def relation(spec: RelationSpec) -> Relation:
     return Relation(RelationKind.PRECEDENCE, spec.before, spec.after)
 
 
+def _distinct(items: Iterable[_T]) -> tuple[_T, ...]:
+    """The items in order, each repeat left out (a pose set holds each pose once)."""
+    return tuple(dict.fromkeys(items))
+
+
 def _two_arm_grasps(obj: ObjectSpec) -> bool:
     left, right = obj.grasps_for(Agent.LEFT), obj.grasps_for(Agent.RIGHT)
     return any(a != b for a in left for b in right)
@@ -295,19 +328,26 @@ def _same_set(a: tuple[Pose, ...], b: tuple[Pose, ...]) -> bool:
 
 
 def check_against_robot(problem: Problem, robot: Robot) -> None:
-    """Check what only the loaded robot can tell: the start's joints and the robot links in contacts.
+    """Check what only the loaded robot can tell: the start's joints, the base poses
+    (``start.base``, every ``base_post``) against the base's joint limits, and the robot links in contacts.
 
     Loading a problem does not load its robot; call this once both are loaded.
 
     Raises:
-        ProblemError: a start arm has the wrong number of joints or a value
-            outside its limits, or a contact names no obstacle, object or link.
+        ProblemError: a start arm has the wrong number of joints, a start or
+            base_post value is outside its joint's limits, or a contact names no
+            obstacle, object or link.
     """
     err = _Context(problem.source, Path.cwd()).error
     limits = robot.limits()
     base = robot.indices(Agent.BASE)
     given = [("start.base", base, problem.start.base)]
     given += [(f"start.{a.value}", robot.indices(a), getattr(problem.start, a.value)) for a in ARMS]
+    given += [
+        (f"tasks[{i}].base_post[{k}]", base, goal)
+        for i, task in enumerate(problem.network.tasks)
+        for k, goal in enumerate(task.base_post)
+    ]
     for field, indices, values in given:
         if values is None:
             continue
@@ -338,6 +378,23 @@ def check_against_robot(problem: Problem, robot: Robot) -> None:
                     f"{name!r} (in the pair {pair[0]}, {pair[1]}) is no obstacle, object or link of robot {robot.name}; {hint}obstacles and objects: {', '.join(sorted(bodies))}",
                     "obstacle, object or robot link names",
                 )
+
+
+def problem_robot(problem: Problem) -> Robot:
+    """The problem's robot: a built-in name, or the agents file ``robot`` names.
+
+    Raises:
+        RobotError: the robot cannot be loaded; the message names the problem
+            file and the robot file it looked for.
+    """
+    try:
+        if Path(problem.robot).suffix.lower() in (".yaml", ".yml"):
+            return Robot.load(problem.robot)
+        return Robot.builtin(problem.robot)
+    except RobotError as exc:
+        raise RobotError(
+            f"cannot load robot {problem.robot}: {exc}", source=problem.source, field="robot"
+        ) from None
 
 
 def start_configuration(problem: Problem, robot: Robot) -> FloatArray:

@@ -1,0 +1,107 @@
+"""Where objects and grasps may be: grasps near their object, objects above the floor.
+
+Both checks catch a mistyped number that the schema's bounds let through (a
+grasp 100 m from its object, an object 50 m below the floor). They use the
+object's shape exactly; a mesh by its vertices (its grasps by its bounding box).
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+
+import numpy as np
+
+from bmmplan.errors import ProblemError
+from bmmplan.geometry import FloatArray, Pose
+from bmmplan.problem.model import ObjectSpec
+from bmmplan.robot.scene import Box, Cylinder, Mesh, Shape, Sphere
+
+MAX_GRASP_DISTANCE = 0.3
+"""How far a grasp's end-effector frame may be from its object's surface [m]."""
+FLOOR_TOLERANCE = 0.01
+"""How far below the floor (z = 0) an object's lowest point may reach [m]."""
+
+
+ErrorAt = Callable[[str, str, str], ProblemError]
+"""Builds the error of a field: ``error(field, message, expected)``."""
+
+
+def check_grasps(obj: ObjectSpec, field: str, error: ErrorAt) -> None:
+    """Every grasp of the object (at ``field``) lies within :data:`MAX_GRASP_DISTANCE` of it.
+
+    Raises:
+        ProblemError: at ``{field}.grasps[j].pose``, naming the distance.
+    """
+    for j, grasp in enumerate(obj.grasps):
+        gap = distance_to_shape(obj.shape, np.asarray(grasp.object_to_ee.position))
+        if gap > MAX_GRASP_DISTANCE:
+            raise error(
+                f"{field}.grasps[{j}].pose",
+                f"the grasp is {gap:.6g} m from the surface of {obj.name!r}",
+                f"an end-effector position within {MAX_GRASP_DISTANCE:g} m of the object (in its frame)",
+            )
+
+
+def check_above_floor(obj: ObjectSpec, pose: Pose, field: str, error: ErrorAt) -> None:
+    """The object at ``pose`` (a pose given at ``field``) reaches no more than
+    :data:`FLOOR_TOLERANCE` below the floor.
+
+    Raises:
+        ProblemError: at ``field``, naming how far below.
+    """
+    low = lowest_point(obj.shape, pose)
+    if low < -FLOOR_TOLERANCE:
+        raise error(
+            field,
+            f"{obj.name!r} would reach {-low:.6g} m below the floor (z = 0)",
+            f"a pose that keeps the object above the floor (within {FLOOR_TOLERANCE:g} m)",
+        )
+
+
+def distance_to_shape(shape: Shape, point: FloatArray) -> float:
+    """Distance [m] from a point in the shape's frame, shape (3,), to the shape (0 inside it)."""
+    p = np.asarray(point, dtype=float)
+    if isinstance(shape, Box):
+        return float(np.linalg.norm(np.maximum(np.abs(p) - 0.5 * np.asarray(shape.size), 0.0)))
+    if isinstance(shape, Cylinder):
+        radial = max(float(np.hypot(p[0], p[1])) - shape.radius, 0.0)
+        axial = max(abs(float(p[2])) - 0.5 * shape.length, 0.0)
+        return float(np.hypot(radial, axial))
+    if isinstance(shape, Sphere):
+        return max(float(np.linalg.norm(p)) - shape.radius, 0.0)
+    lo, hi = _mesh_box(shape)
+    return float(np.linalg.norm(np.maximum(np.maximum(lo - p, p - hi), 0.0)))
+
+
+def lowest_point(shape: Shape, pose: Pose) -> float:
+    """The lowest world z [m] of the shape at ``pose`` (of a mesh above the floor,
+    a bound from its bounding box that may lie below its lowest point)."""
+    rot = np.asarray(pose.rotation(), dtype=float)
+    z = float(pose.position[2])
+    if isinstance(shape, Box):
+        return z - 0.5 * float(np.abs(rot[2]) @ np.asarray(shape.size))
+    if isinstance(shape, Cylinder):
+        axis_z = abs(float(rot[2, 2]))
+        return z - 0.5 * shape.length * axis_z - shape.radius * float(np.sqrt(max(0.0, 1.0 - axis_z**2)))
+    if isinstance(shape, Sphere):
+        return z - shape.radius
+    lo, hi = _mesh_box(shape)
+    corners = np.array([[a[0], b[1], c[2]] for a in (lo, hi) for b in (lo, hi) for c in (lo, hi)])
+    bound = z + float(np.min(corners @ rot[2]))  # never above the mesh's lowest point
+    if bound >= -FLOOR_TOLERANCE:
+        return bound  # above the floor already: the vertices need not be looked at
+    return z + float(np.min(_mesh_vertices(shape) @ rot[2]))
+
+
+@functools.lru_cache(maxsize=64)
+def _mesh_vertices(mesh: Mesh) -> FloatArray:
+    """The mesh's scaled vertices in its frame, shape (n, 3), read once per mesh."""
+    return np.asarray(mesh.to_coal().vertices(), dtype=float).reshape(-1, 3)
+
+
+@functools.lru_cache(maxsize=64)
+def _mesh_box(mesh: Mesh) -> tuple[FloatArray, FloatArray]:
+    """The corners (lowest, highest) of the mesh's bounding box in its frame."""
+    vertices = _mesh_vertices(mesh)
+    return vertices.min(axis=0), vertices.max(axis=0)

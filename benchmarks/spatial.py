@@ -27,11 +27,12 @@ import numpy as np
 import pinocchio as pin
 
 from bmmplan.robot.agents import Agent
-from bmmplan.robot.base_placement import MapSeeds, RandomSeeds, SeedSource
-from bmmplan.robot.capability import CapabilityMap
+from bmmplan.robot.base_placement import MapSeeds
+from bmmplan.robot.capability import CapabilityMap, load_or_build
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import ArmIK, IKSettings, NumericalIK, arm_chain
 from bmmplan.robot.robot import Robot
+from bmmplan.robot.seeds import RandomSeeds, SeedSource
 
 ARM = Agent.RIGHT
 
@@ -202,7 +203,7 @@ def main() -> None:
     }
     with tempfile.TemporaryDirectory() as tmp:  # a fresh build, timed; the other arm shares its key
         os.environ["BMMPLAN_CACHE_DIR"] = tmp
-        maps = {arm: CapabilityMap.load_or_build(robot, arm) for arm in (ARM, Agent.LEFT)}
+        maps = {arm: load_or_build(robot, arm) for arm in (ARM, Agent.LEFT)}
         del os.environ["BMMPLAN_CACHE_DIR"]
     result |= capability(robot, maps[ARM], rng, args.poses, ik_ms)
     map_seeds = MapSeeds(robot, maps, {arm: ArmIK(robot, arm, free_samples=8) for arm in maps})

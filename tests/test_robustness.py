@@ -27,7 +27,7 @@ from bmmplan.cli import app
 from bmmplan.errors import ProblemError
 from bmmplan.problem.loading import problem_from_dict
 from bmmplan.robot.agents import ARMS
-from bmmplan.robot.capability import CapabilityMap
+from bmmplan.robot.capability import load_or_build
 from bmmplan.robot.robot import Robot
 from bmmplan.scenarios import scenario_path
 from bmmplan.search import TwoLayerSearch
@@ -54,7 +54,7 @@ FEW = settings(
 def capability_maps(robot: Robot) -> None:
     """Build (or read) the default capability maps once, so no timed run pays for a build."""
     for arm in ARMS:
-        CapabilityMap.load_or_build(robot, arm)
+        load_or_build(robot, arm)
 
 
 # --------------------------------------------------------------------------- random valid networks

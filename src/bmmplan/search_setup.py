@@ -95,10 +95,12 @@ def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -
     maps = {}
     seeder = None
     if settings.mode is not Mode.BASELINE and settings.spatial.use_capability_map:
-        from bmmplan.robot.base_placement import MapSeeds, MixedSeeds, RandomSeeds, inverse_map
-        from bmmplan.robot.capability import CapabilityMap
+        from bmmplan.robot.base_placement import MapSeeds
+        from bmmplan.robot.capability import load_or_build
+        from bmmplan.robot.capability.inverse import inverse_map
+        from bmmplan.robot.seeds import MixedSeeds, RandomSeeds
 
-        maps = {arm: CapabilityMap.load_or_build(robot, arm, settings.capability) for arm in ARMS}
+        maps = {arm: load_or_build(robot, arm, settings.capability) for arm in ARMS}
         for cap in maps.values():  # precomputation, like the maps: built here, not in the search
             inverse_map(robot, cap)
         # base poses from the inverse maps, alternating with random ones

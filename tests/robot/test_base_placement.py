@@ -10,10 +10,11 @@ import pytest
 
 from bmmplan.geometry import Pose
 from bmmplan.robot.agents import ARMS, Agent
-from bmmplan.robot.base_placement import MapSeeds, RandomSeeds, SeedSource, base_candidates
+from bmmplan.robot.base_placement import MapSeeds, base_candidates
 from bmmplan.robot.capability import CapabilityMap, CapabilitySettings
 from bmmplan.robot.ik import ArmIK, IKSettings, NumericalIK
 from bmmplan.robot.robot import Robot
+from bmmplan.robot.seeds import RandomSeeds, SeedSource
 
 SETTINGS = CapabilitySettings(voxel=0.08, directions=60, samples=2_000_000, turns=48, threshold=0.5, seed=5)
 

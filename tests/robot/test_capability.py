@@ -11,8 +11,17 @@ import pytest
 
 from bmmplan.geometry import Pose
 from bmmplan.robot.agents import Agent
-from bmmplan.robot.capability import CapabilityMap, CapabilitySettings, DirectionBins, Grid, cache_dir
-from bmmplan.robot.capability_lookup import interpolate, padded_table, wrist_offset, wrist_points
+from bmmplan.robot.capability import (
+    CapabilityMap,
+    CapabilitySettings,
+    DirectionBins,
+    Grid,
+    cache_dir,
+    load,
+    load_or_build,
+    read_meta,
+)
+from bmmplan.robot.capability.lookup import interpolate, padded_table, wrist_offset, wrist_points
 from bmmplan.robot.ik import arm_chain
 from bmmplan.robot.robot import Robot
 
@@ -144,11 +153,11 @@ def test_progress_reaches_one(robot: Robot) -> None:
 
 def test_cache_is_reused(robot: Robot, tmp_cache: Path) -> None:
     """The second load_or_build reads the cached file and gives the same map."""
-    first = CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)
+    first = load_or_build(robot, Agent.RIGHT, COARSE)
     assert first.source == "built"
     path = CapabilityMap.cache_path(robot, Agent.RIGHT, COARSE)
     assert path.parent == tmp_cache == cache_dir() and path.is_file()
-    second = CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)
+    second = load_or_build(robot, Agent.RIGHT, COARSE)
     assert second.source == "cache"
     assert np.array_equal(first.score, second.score) and np.array_equal(first.reachable, second.reachable)
 
@@ -156,14 +165,14 @@ def test_cache_is_reused(robot: Robot, tmp_cache: Path) -> None:
 def test_the_other_arm_shares_the_loaded_arrays(robot: Robot, tmp_cache: Path) -> None:
     """One file read per process: the left arm's map shares the right's arrays and answers
     as a map read on its own does; the same arm again is the same map."""
-    CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)  # built and cached
-    right = CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)
+    load_or_build(robot, Agent.RIGHT, COARSE)  # built and cached
+    right = load_or_build(robot, Agent.RIGHT, COARSE)
     assert right.source == "cache"
-    assert CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE) is right
-    left = CapabilityMap.load_or_build(robot, Agent.LEFT, COARSE)
+    assert load_or_build(robot, Agent.RIGHT, COARSE) is right
+    left = load_or_build(robot, Agent.LEFT, COARSE)
     assert left.score is right.score and left.arm is Agent.LEFT
     path = CapabilityMap.cache_path(robot, Agent.LEFT, COARSE)
-    alone = CapabilityMap.load(path, robot, Agent.LEFT, COARSE.threshold)
+    alone = load(path, robot, Agent.LEFT, COARSE.threshold)
     rng = np.random.default_rng(3)
     q = robot.home
     targets = [robot.ee_pose(robot.random_configuration(rng), Agent.LEFT) for _ in range(20)]
@@ -185,7 +194,7 @@ def test_cache_key_follows_the_arm_model_not_the_threshold(robot: Robot) -> None
 
 def test_cache_is_rebuilt_when_the_robot_changes(robot: Robot, tmp_path: Path, tmp_cache: Path) -> None:
     """A robot with a longer right forearm gets a new key and a fresh build, not the old map."""
-    CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)
+    load_or_build(robot, Agent.RIGHT, COARSE)
     data = tmp_path / "robot"
     with resources.as_file(resources.files("bmmplan.robot") / "data") as src:
         shutil.copytree(src, data)
@@ -196,12 +205,12 @@ def test_cache_is_rebuilt_when_the_robot_changes(robot: Robot, tmp_path: Path, t
     urdf.write_text(head + marker + tail.replace('xyz="0.0 0.0 0.4"', 'xyz="0.0 0.0 0.45"', 1))
     changed = Robot.load(data / "bmm17.yaml")
     assert changed.model_hash != robot.model_hash
-    rebuilt = CapabilityMap.load_or_build(changed, Agent.RIGHT, COARSE)
+    rebuilt = load_or_build(changed, Agent.RIGHT, COARSE)
     assert rebuilt.source == "built"
     assert CapabilityMap.cache_path(changed, Agent.RIGHT, COARSE) != CapabilityMap.cache_path(
         robot, Agent.RIGHT, COARSE
     )
-    assert CapabilityMap.load_or_build(changed, Agent.LEFT, COARSE).source == "cache"  # left arm unchanged
+    assert load_or_build(changed, Agent.LEFT, COARSE).source == "cache"  # left arm unchanged
 
 
 def test_corrupt_cache_file_is_rebuilt(robot: Robot, tmp_cache: Path) -> None:
@@ -209,9 +218,9 @@ def test_corrupt_cache_file_is_rebuilt(robot: Robot, tmp_cache: Path) -> None:
     path = CapabilityMap.cache_path(robot, Agent.RIGHT, COARSE)
     path.parent.mkdir(parents=True)
     path.write_bytes(b"not a map")
-    cap = CapabilityMap.load_or_build(robot, Agent.RIGHT, COARSE)
+    cap = load_or_build(robot, Agent.RIGHT, COARSE)
     assert cap.source == "built"
-    assert CapabilityMap.read_meta(path)["arm"] == "right"
+    assert read_meta(path)["arm"] == "right"
 
 
 def test_single_pose_query_matches_the_batched_one(robot: Robot, coarse_map: CapabilityMap) -> None:
@@ -239,6 +248,6 @@ def test_cli_info_lists_cached_maps(robot: Robot, tmp_cache: Path) -> None:
     runner = CliRunner()
     empty = runner.invoke(app, ["capmap", "info"])
     assert empty.exit_code == 0 and "no capability maps cached" in empty.output
-    CapabilityMap.load_or_build(robot, Agent.LEFT, COARSE)
+    load_or_build(robot, Agent.LEFT, COARSE)
     listed = runner.invoke(app, ["capmap", "info"])
     assert listed.exit_code == 0 and "bmm17" in listed.output and "left" in listed.output

@@ -16,7 +16,7 @@ from rich.table import Table
 from bmmplan.cli.common import console, fail, load_robot
 from bmmplan.errors import BmmplanError
 from bmmplan.robot.agents import ARMS, Agent
-from bmmplan.robot.capability import CapabilityMap, cache_dir
+from bmmplan.robot.capability import CapabilityMap, cache_dir, load_or_build, read_meta
 
 capmap_app = typer.Typer(
     no_args_is_help=True, help="Capability maps: build them into the cache, list what is cached."
@@ -56,7 +56,7 @@ def build(
                 bar.update(task, completed=fraction)
 
             try:
-                cap = CapabilityMap.load_or_build(rob, which, progress=advance)
+                cap = load_or_build(rob, which, progress=advance)
             except BmmplanError as exc:
                 raise fail(str(exc)) from None
         how = f"built in {cap.build_s:.1f} s" if cap.source == "built" else "already cached"
@@ -92,7 +92,7 @@ def info() -> None:
         table.add_column(escape(col))
     for path in files:
         try:
-            meta = CapabilityMap.read_meta(path)
+            meta = read_meta(path)
         except (OSError, ValueError, KeyError):
             table.add_row(path.name, "unreadable", "", "", "", "", "", "", "")
             continue

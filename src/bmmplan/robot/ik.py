@@ -21,7 +21,6 @@ from eaik.IK_HP import HPRobot
 
 from bmmplan.geometry import FloatArray
 from bmmplan.robot.agents import Agent
-from bmmplan.robot.base_placement import RandomSeeds, SeedSource
 from bmmplan.robot.chain import ArmChain, arm_chain, pose_errors
 from bmmplan.robot.ik_numeric import (
     CollisionResidual,
@@ -36,6 +35,7 @@ from bmmplan.robot.ik_numeric import (
     revolute_mask,
 )
 from bmmplan.robot.robot import Robot
+from bmmplan.robot.seeds import RandomSeeds, SeedSource
 
 if TYPE_CHECKING:
     from bmmplan.robot.agents import AgentSet

@@ -5,7 +5,7 @@ approach direction (the end effector's z axis, binned on the sphere) and roll
 bin (rotation about that axis). Scores are keyed by the arm's wrist point (where
 its last three axes meet; the tip for an arm without a spherical wrist), whose
 reach does not depend on the approach direction (see
-:mod:`bmmplan.robot.capability_lookup`). The map is built from forward kinematics
+:mod:`bmmplan.robot.capability.lookup`). The map is built from forward kinematics
 of random joint vectors, vectorised, with one trick: turning the whole arm about
 its first joint axis moves the wrist point on a circle and turns the approach
 direction with it, so each forward-kinematics sample yields ``turns`` samples for
@@ -24,11 +24,13 @@ when that score reaches ``threshold``. Per tip voxel and cell,
 pose's voxel has a positive index and pruning by a low index errs towards keeping.
 The map ignores collisions: the IK that follows checks them.
 
-Maps are cached (:mod:`bmmplan.robot.capability_cache`) as ``.npz`` files keyed by a hash of what they depend on in the
-robot model (the arm's kinematic chain in its mount frame and its joint limits)
-and of the settings, in ``$BMMPLAN_CACHE_DIR`` (else ``$XDG_CACHE_HOME/bmmplan``,
-else ``~/.cache/bmmplan``); a changed arm or setting has another key, so the map
-is rebuilt on first use. Two arms of the same make share one file.
+Maps are cached as ``.npz`` files (:mod:`bmmplan.robot.capability.cache` names and
+writes them, :mod:`bmmplan.robot.capability.store` loads or builds them) keyed by a
+hash of what they depend on in the robot model (the arm's kinematic chain in its
+mount frame and its joint limits) and of the settings, in ``$BMMPLAN_CACHE_DIR``
+(else ``$XDG_CACHE_HOME/bmmplan``, else ``~/.cache/bmmplan``); a changed arm or
+setting has another key, so the map is rebuilt on first use. Two arms of the same
+make share one file.
 """
 
 from __future__ import annotations
@@ -38,7 +40,6 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -46,8 +47,8 @@ import pinocchio as pin
 from bmmplan.errors import RobotError
 from bmmplan.geometry import FloatArray
 from bmmplan.robot.agents import Agent
-from bmmplan.robot.capability_cache import cache_dir, map_key, read_meta
-from bmmplan.robot.capability_grid import (
+from bmmplan.robot.capability.cache import cache_dir, map_key
+from bmmplan.robot.capability.grid import (
     CapabilitySettings,
     DirectionBins,
     Grid,
@@ -57,7 +58,7 @@ from bmmplan.robot.capability_grid import (
     sample_cells,
     smooth_hits,
 )
-from bmmplan.robot.capability_lookup import (
+from bmmplan.robot.capability.lookup import (
     corner_offsets,
     interpolate,
     interpolate_one,
@@ -71,7 +72,7 @@ from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["CapabilityMap", "CapabilitySettings", "DirectionBins", "Grid", "cache_dir"]
+__all__ = ["CapabilityMap"]
 
 
 class CapabilityMap:
@@ -108,7 +109,7 @@ class CapabilityMap:
         source: str = "built",
         like: CapabilityMap | None = None,
     ) -> None:
-        """Wrap built or loaded arrays (use :meth:`build` or :meth:`load_or_build`).
+        """Wrap built or loaded arrays (use :meth:`build` or :func:`~bmmplan.robot.capability.load_or_build`).
 
         ``like``: a map of the other arm with the same arrays, whose derived
         tables are shared rather than computed again.
@@ -314,48 +315,6 @@ class CapabilityMap:
         """Where the map for this arm and these settings is cached."""
         key = CapabilityMap.cache_key(robot, arm, settings or CapabilitySettings())
         return cache_dir() / f"capmap-{key}.npz"
-
-    @staticmethod
-    def load_or_build(
-        robot: Robot,
-        arm: Agent,
-        settings: CapabilitySettings | None = None,
-        progress: Callable[[float], None] | None = None,
-    ) -> CapabilityMap:
-        """The cached map when its key matches, else a new build (then cached); a file
-        is read once per process (see :func:`bmmplan.robot.capability_store.load_or_build`).
-
-        Raises:
-            RobotError: the arm cannot be mapped (see :meth:`build`).
-        """
-        from bmmplan.robot import capability_store
-
-        return capability_store.load_or_build(robot, arm, settings, progress)
-
-    def save(self, path: Path) -> None:
-        """Write the map to ``path`` (atomically: a temporary file, then a rename)."""
-        from bmmplan.robot import capability_store
-
-        capability_store.save(self, path)
-
-    @staticmethod
-    def read_meta(path: Path) -> dict[str, Any]:
-        """The metadata of a cached map file: key, robot, arm, settings, build time, grid."""
-        return read_meta(path)
-
-    @staticmethod
-    def load(
-        path: Path, robot: Robot, arm: Agent, threshold: float = CapabilitySettings.threshold
-    ) -> CapabilityMap:
-        """Read a map written by :meth:`save` for ``arm``, classifying cells with ``threshold``.
-
-        Raises:
-            ValueError: the file was built for another chain, other settings or another format.
-            KeyError: the file lacks an entry (an older format).
-        """
-        from bmmplan.robot import capability_store
-
-        return capability_store.load(path, robot, arm, threshold)
 
 
 def _chain(robot: Robot, arm: Agent) -> ArmChain:

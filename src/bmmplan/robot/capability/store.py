@@ -1,7 +1,8 @@
 """Capability maps through their on-disk cache, each file read once per process.
 
-:class:`bmmplan.robot.capability.CapabilityMap`'s ``load_or_build``, ``load``
-and ``save`` come here. A map is read-only once made, so a process that asks
+:func:`load_or_build` gives the cached map of an arm, building and caching it when
+there is none (:func:`load` and :func:`save` read and write one file). A map is
+read-only once made, so a process that asks
 again for a map it has read (another search in the same run, the other arm of
 the same make) gets the same arrays instead of reading and deriving them again;
 the registry is weak, so a map nobody holds is freed.
@@ -18,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from bmmplan.robot.agents import Agent
-from bmmplan.robot.capability import CapabilityMap
-from bmmplan.robot.capability_cache import FORMAT_VERSION, read_map, write_map
-from bmmplan.robot.capability_grid import CapabilitySettings, DirectionBins, Grid
+from bmmplan.robot.capability.cache import FORMAT_VERSION, read_map, write_map
+from bmmplan.robot.capability.grid import CapabilitySettings, DirectionBins, Grid
+from bmmplan.robot.capability.map import CapabilityMap
 from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)

@@ -4,7 +4,7 @@ A map file is an ``.npz`` with a JSON ``meta`` entry (key, robot, arm, settings,
 time, grid) and the wrist-keyed ``wrist_score`` table. The key hashes what the map
 depends on in the robot model (the arm's kinematic chain in its mount frame and its
 joint limits), the settings but the query threshold, and :data:`FORMAT_VERSION`.
-:class:`bmmplan.robot.capability.CapabilityMap` reads and writes through these.
+:mod:`bmmplan.robot.capability.store` reads and writes maps through these.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from bmmplan.geometry import FloatArray
-from bmmplan.robot.capability_grid import CapabilitySettings
+from bmmplan.robot.capability.grid import CapabilitySettings
 from bmmplan.robot.chain import ArmChain
 
 FORMAT_VERSION = 2  # 2: scores keyed by the wrist point

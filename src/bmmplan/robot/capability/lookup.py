@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from bmmplan.geometry import FloatArray
-from bmmplan.robot.capability_grid import DirectionBins, Grid
+from bmmplan.robot.capability.grid import DirectionBins, Grid
 from bmmplan.robot.chain import ArmChain
 
 _CORNERS = np.array(list(itertools.product((0, 1), repeat=3)), dtype=np.int64)  # (8, 3)

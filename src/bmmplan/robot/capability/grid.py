@@ -3,8 +3,8 @@
 The grid of voxels, the bins of approach directions on the sphere, the roll
 angle, the sampling of cells by forward kinematics (with turns about the first
 joint axis; a sample's cell is that of its wrist point, see
-:mod:`bmmplan.robot.capability_lookup`) and the smoothing of hit flags into scores.
-:mod:`bmmplan.robot.capability` holds the map itself.
+:mod:`bmmplan.robot.capability.lookup`) and the smoothing of hit flags into scores.
+:mod:`bmmplan.robot.capability.map` holds the map itself.
 """
 
 from __future__ import annotations

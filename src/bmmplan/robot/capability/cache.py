@@ -13,6 +13,7 @@ import dataclasses
 import hashlib
 import json
 import os
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -47,12 +48,32 @@ def map_key(chain: ArmChain, lower: FloatArray, upper: FloatArray, settings: Cap
 
 def write_map(path: Path, meta: dict[str, Any], wrist_score: np.ndarray) -> None:
     """Write a map file (atomically: a temporary file, then a rename); ``format`` is added to ``meta``."""
+    write_arrays(path, {"format": FORMAT_VERSION, **meta}, {"wrist_score": wrist_score}, compress=True)
+
+
+def write_arrays(
+    path: Path, meta: dict[str, Any], arrays: Mapping[str, np.ndarray], *, compress: bool
+) -> None:
+    """Write an ``.npz`` of ``arrays`` with ``meta`` as a JSON ``meta`` entry, atomically
+    (a temporary file, then a rename); ``compress``: zip-compressed entries."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    save = np.savez_compressed if compress else np.savez
+    entries: dict[str, Any] = {"meta": np.array(json.dumps(meta)), **arrays}
     with tmp.open("wb") as fh:
-        entry = np.array(json.dumps({"format": FORMAT_VERSION, **meta}))
-        np.savez_compressed(fh, meta=entry, wrist_score=wrist_score)
+        save(fh, **entries)
     os.replace(tmp, path)
+
+
+def read_arrays(path: Path, names: Sequence[str]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The ``meta`` entry and the named arrays of a file written by :func:`write_arrays`.
+
+    Raises:
+        KeyError: the file lacks an entry.
+    """
+    with np.load(path) as data:
+        meta: dict[str, Any] = json.loads(str(data["meta"]))
+        return meta, {name: data[name] for name in names}
 
 
 def read_meta(path: Path) -> dict[str, Any]:

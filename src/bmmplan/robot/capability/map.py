@@ -40,6 +40,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -72,7 +73,15 @@ from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["CapabilityMap"]
+__all__ = ["CapabilityMap", "Tables"]
+
+
+class Tables(NamedTuple):
+    """What a map derives from its wrist-keyed scores, uint8 both: ``score`` (see
+    :attr:`CapabilityMap.score`) and ``padded``, the flat table its queries interpolate."""
+
+    score: np.ndarray
+    padded: np.ndarray
 
 
 class CapabilityMap:
@@ -94,6 +103,7 @@ class CapabilityMap:
         index: reachability index per tip voxel, shape (voxels,), in [0, 1].
         build_s: build time [s] (0 when unknown).
         source: ``"built"`` or ``"cache"``.
+        tables: ``score`` and the padded table of ``wrist_score`` that queries read.
     """
 
     def __init__(
@@ -108,11 +118,14 @@ class CapabilityMap:
         build_s: float = 0.0,
         source: str = "built",
         like: CapabilityMap | None = None,
+        tables: Tables | None = None,
     ) -> None:
         """Wrap built or loaded arrays (use :meth:`build` or :func:`~bmmplan.robot.capability.load_or_build`).
 
         ``like``: a map of the other arm with the same arrays, whose derived
-        tables are shared rather than computed again.
+        tables are shared rather than computed again. ``tables``: the tables
+        derived from ``wrist_score`` for this arm (read from the cache), else
+        computed.
         """
         self.robot = robot
         self.arm = arm
@@ -122,7 +135,7 @@ class CapabilityMap:
         self.bins = bins
         self.offset = wrist_offset(_chain(robot, arm))
         self.wrist_score = wrist_score
-        twin = like if like is not None and like.wrist_score is wrist_score else None
+        twin = like.tables if like is not None and like.wrist_score is wrist_score else tables
         self.score: np.ndarray = (
             twin.score if twin else tip_scores(wrist_score, grid, bins, settings.roll_bins, self.offset)
         )
@@ -132,7 +145,8 @@ class CapabilityMap:
         self._index = self.index.tolist()  # the fastest element access from Python
         self.build_s = build_s
         self.source = source
-        self._table: np.ndarray = twin._table if twin else padded_table(wrist_score, grid)
+        self._table: np.ndarray = twin.padded if twin else padded_table(wrist_score, grid)
+        self.tables: Tables = Tables(self.score, self._table)
         self._corners = corner_offsets(grid)
         self._view = self._table.data  # a memoryview: the fastest element access from Python
         self._offset = tuple(float(v) for v in self.offset)

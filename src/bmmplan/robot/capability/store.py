@@ -15,13 +15,14 @@ import logging
 import weakref
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from bmmplan.robot.agents import Agent
-from bmmplan.robot.capability.cache import FORMAT_VERSION, read_map, write_map
+from bmmplan.robot.capability.cache import FORMAT_VERSION, read_arrays, read_map, write_arrays, write_map
 from bmmplan.robot.capability.grid import CapabilitySettings, DirectionBins, Grid
-from bmmplan.robot.capability.map import CapabilityMap
+from bmmplan.robot.capability.map import CapabilityMap, Tables
 from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)
@@ -85,9 +86,13 @@ def load(
     bins = DirectionBins(settings.directions, np.array(meta["axis"]))
     shape = meta["shape"]
     grid = Grid(np.array(meta["origin"]), settings.voxel, (shape[0], shape[1], shape[2]))
-    return CapabilityMap(
-        robot, arm, settings, grid, bins, wrist_score, build_s=meta["build_s"], source="cache"
+    tables = _read_tables(path, meta)
+    cap = CapabilityMap(
+        robot, arm, settings, grid, bins, wrist_score, build_s=meta["build_s"], source="cache", tables=tables
     )
+    if tables is None:
+        _write_tables(path, cap)
+    return cap
 
 
 def save(cap: CapabilityMap, path: Path) -> None:
@@ -104,6 +109,38 @@ def save(cap: CapabilityMap, path: Path) -> None:
         "shape": list(cap.grid.shape),
     }
     write_map(path, meta, cap.wrist_score)
+    _write_tables(path, cap)
+
+
+def tables_path(path: Path) -> Path:
+    """The file beside the map file ``path`` that caches the map's derived tables."""
+    return path.with_name(path.name.replace("capmap-", "captab-", 1))
+
+
+def _read_tables(path: Path, meta: dict[str, Any]) -> Tables | None:
+    """The cached tables of the map file ``path`` (metadata ``meta``), or None when there are
+    none, or they were derived from another map (another key or another build of it)."""
+    cached = tables_path(path)
+    if not cached.is_file():
+        return None
+    try:
+        stamp, arrays = read_arrays(cached, Tables._fields)
+    except (OSError, ValueError, KeyError) as exc:
+        logger.warning("ignoring unreadable capability tables %s: %s", cached, exc)
+        return None
+    if (stamp["key"], stamp["build_s"], stamp["format"]) != (meta["key"], meta["build_s"], FORMAT_VERSION):
+        return None
+    return Tables(**arrays)
+
+
+def _write_tables(path: Path, cap: CapabilityMap) -> None:
+    """Cache the derived tables of ``cap``, whose map file is ``path`` (uncompressed: read fast)."""
+    stamp = {"format": FORMAT_VERSION, "key": CapabilityMap.cache_key(cap.robot, cap.arm, cap.settings)}
+    stamp["build_s"] = cap.build_s
+    try:
+        write_arrays(tables_path(path), stamp, cap.tables._asdict(), compress=False)
+    except OSError as exc:
+        logger.warning("cannot cache the capability tables beside %s: %s", path, exc)
 
 
 def _twin(other: CapabilityMap, arm: Agent) -> CapabilityMap:

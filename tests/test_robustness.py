@@ -7,6 +7,7 @@ import csv
 import itertools
 import json
 import os
+import resource
 import signal
 import subprocess
 import sys
@@ -90,9 +91,14 @@ def _search_outcome(raw: dict[str, Any], robot: Robot, seed: int) -> str:
     except ProblemError as exc:
         assert str(exc), "a rejection names what is wrong"
         return "rejected"
-    t0 = time.perf_counter()
-    result = TwoLayerSearch(problem, robot, SearchSettings(time_limit=SEARCH_LIMIT, seed=seed)).run()
-    assert time.perf_counter() - t0 <= 1.1 * SEARCH_LIMIT
+    search = TwoLayerSearch(problem, robot, SearchSettings(time_limit=SEARCH_LIMIT, seed=seed))
+    cpu = time.thread_time()
+    result = search.run()
+    # CPU time of this thread, which the search runs in, not wall time: the search stops on
+    # its wall clock, so it spends at most the limit plus its last step in CPU time, while on a
+    # busy machine the wall time of that last step stretches without bound (t_max 8 s: the
+    # search's own clock said 11 s at load 6 on 2 cores, using 5 s of CPU)
+    assert time.thread_time() - cpu <= 1.1 * SEARCH_LIMIT
     if result.plan is None:
         assert result.status in (SearchStatus.INFEASIBLE, SearchStatus.TIMEOUT)
         assert result.report is not None and result.report.lines()
@@ -233,14 +239,30 @@ def _caged() -> dict[str, Any]:
 
 @pytest.mark.slow
 def test_time_limit_is_honoured_by_the_process(tmp_path: Path) -> None:
-    """A problem infeasible only in motion ends within 10% of t_max plus the run's start-up (t_max ~0)."""
+    """A problem infeasible only in motion: the process ends on its own, having spent in CPU time
+    at most 10% over t_max plus what a run with t_max ~0 spends (start-up and outputs)."""
     path = tmp_path / "caged.yaml"
     path.write_text(yaml.safe_dump(_caged()))
-    base = ["--no-viz", "--out", str(tmp_path / "o")]
-    start_up, limit = _solve([str(path), *base, "--time-limit", "0.01"])[1], 8.0
-    done, wall = _solve([str(path), *base, "--time-limit", str(limit)])
+    base = [str(path), "--no-viz", "--out", str(tmp_path / "o"), "--time-limit"]
+    limit = 8.0
+    start_up = _solve_cpu([*base, "0.01"])[1]
+    done, cpu = _solve_cpu([*base, str(limit)])
     assert done.returncode == 1 and "no plan" in done.stdout
-    assert wall <= 1.1 * limit + start_up, (wall, start_up)
+    # CPU time, not wall time: the search stops on its wall clock, so the process spends at
+    # most t_max plus its start-up and last step in CPU time, where on a busy machine the
+    # wall time of both stretches without bound (a wall-time bound failed at load 7 on
+    # 2 cores). The child is single-threaded so that CPU time cannot outrun wall time; the
+    # start-up's CPU time varies by some 20% between runs on a loaded machine, hence 1.5.
+    assert cpu <= 1.1 * limit + 1.5 * start_up, (cpu, start_up)
+
+
+def _solve_cpu(args: list[str]) -> tuple[subprocess.CompletedProcess[str], float]:
+    """A single-threaded ``bmmplan solve`` in a real process, and the CPU time it used [s]."""
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    done = subprocess.run([*CLI, "solve", *args], capture_output=True, text=True, timeout=300, env=env)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return done, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 @pytest.mark.slow

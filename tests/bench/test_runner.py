@@ -80,7 +80,10 @@ def test_unsolved_runs_count_with_their_limit(one_pick: Problem, robot: Robot) -
     problem = replace(one_pick, network=TaskNetwork((unreachable,), ()))
     record = run_one(problem, robot, Mode.FULL, 0, BenchSettings(time_limit=20))
     assert record.outcome is Outcome.UNSOLVED and record.time_s == 20 and record.cost_s is None
-    assert record.elapsed_s < 20  # pruned by the spatial checks, long before the limit
+    # every branch pruned by the spatial checks: no motion was ever planned. Not "it ended
+    # before the limit": the search restarts its trees until a restart budget or the limit,
+    # and on a busy machine the limit comes first (21.5 s of 20 at load 4 on 2 cores)
+    assert record.counts["planner_calls"] == 0 and record.counts["branches"] == 0
 
 
 def test_bad_settings_are_rejected() -> None:

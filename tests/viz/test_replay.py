@@ -113,7 +113,9 @@ def test_a_killed_parent_takes_its_meshcat_server_along() -> None:
     os.kill(parent.pid, signal.SIGKILL)
     parent.wait(timeout=10)
     parent.stdout.close()
-    deadline = time.monotonic() + 10
+    # a generous wait: the server notices its parent is gone within a second on an idle
+    # machine, and a busy one must not fail the test by slowing that down
+    deadline = time.monotonic() + 60
     while time.monotonic() < deadline and _alive(server):
         time.sleep(0.05)
     assert not _alive(server)

@@ -43,8 +43,11 @@ def test_infeasible_problem_exits_1_with_reasons(tmp_path: Path) -> None:
     raw["tasks"][1]["post"][0][2] = 2.75
     path = tmp_path / "far.yaml"
     path.write_text(yaml.safe_dump(raw))
+    # t_max far above the search's need (its five searches take seconds on an idle machine):
+    # at load 7 on 2 cores a 30 s limit came after the second search, and the restarts
+    # asserted below count the search's own budget, not how fast the machine is
     out = runner.invoke(
-        app, ["solve", str(path), "--out", str(tmp_path / "out"), "--no-viz", "--time-limit", "30"]
+        app, ["solve", str(path), "--out", str(tmp_path / "out"), "--no-viz", "--time-limit", "300"]
     )
     assert out.exit_code == 1, out.output
     assert "no plan" in out.output and "pick_tool" in out.output

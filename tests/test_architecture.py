@@ -20,9 +20,15 @@ PACKAGE = "bmmplan"
 # The layers, lowest first. A module may import its own layer and those below it,
 # never one above. ``bmmplan`` stands for the package's ``__init__`` (the public API).
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "geometry"),  # the exception tree, poses and small array types
+    (
+        "errors",
+        "geometry",
+        "reading",
+    ),  # the exception tree, poses and small array types, bounded file reading
     ("robot",),  # the robot model: kinematics, IK, collision, capability maps
     ("problem", "scenarios"),  # the task network, windows and scene; the built-in problem files
+    ("paths",),  # following a prescribed path with IK, straight lines, path results
+    ("world",),  # the world as tasks change it; the key-frame records assignment hands motion
     ("assignment",),  # who does each task, and whether they can (spatial checks)
     ("motion",),  # how: trajectories for a window's key frames
     ("plan", "solution", "search", "search_setup", "search_result", "api"),  # the two-layer search
@@ -36,7 +42,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 ONLY: Mapping[str, frozenset[str]] = {
     # a plan is checked against the problem and the robot alone, never with the
     # planner's own code (it would share the planner's mistakes)
-    "validation": frozenset({"errors", "geometry", "robot", "problem", "scenarios"}),
+    "validation": frozenset({"errors", "geometry", "reading", "robot", "problem", "scenarios"}),
 }
 
 # Imports that are ruled out although LAYERS would allow them.
@@ -50,13 +56,6 @@ NEVER: frozenset[tuple[str, str]] = frozenset(
         ("motion", "assignment"),
     }
 )
-
-# PENDING, being made true on another branch (the assignment/motion layering):
-# motion imports assignment (window, goals) and assignment imports motion
-# (spatial -> constrained). These edges are reported by
-# test_motion_and_assignment_are_layered, which skips while they remain;
-# remove PENDING, and that skip, once they are gone.
-PENDING: frozenset[tuple[str, str]] = frozenset({("motion", "assignment"), ("assignment", "motion")})
 
 
 def modules(src: Path, package: str) -> dict[str, Path]:
@@ -187,16 +186,16 @@ def test_every_layer_is_named(graph: dict[str, set[str]]) -> None:
 
 
 def test_layers_only_point_down(graph: dict[str, set[str]]) -> None:
-    """No module imports a higher layer, or one its layer is barred from (the pending pair aside)."""
-    broken = [v for v in violations(graph) if (layer(v[0]), layer(v[1])) not in PENDING]
+    """No module imports a higher layer, or one its layer is barred from."""
+    broken = violations(graph)
     assert broken == [], "\n".join(f"{m} imports {t}: {why}" for m, t, why in broken)
 
 
 def test_motion_and_assignment_are_layered(graph: dict[str, set[str]]) -> None:
-    """Neither motion nor assignment imports the other (PENDING: skipped while the edges remain)."""
-    pending = [v for v in violations(graph) if (layer(v[0]), layer(v[1])) in PENDING]
-    if pending:
-        pytest.skip("pending on another branch: " + "; ".join(f"{m} imports {t}" for m, t, _ in pending))
+    """Neither motion nor assignment imports the other: what both need lives in paths and world."""
+    both = {"motion", "assignment"}
+    crossing = [(m, t) for m, ts in graph.items() for t in ts if {layer(m), layer(t)} == both]
+    assert crossing == []
 
 
 def test_the_library_never_imports_the_cli(graph: dict[str, set[str]]) -> None:

@@ -42,7 +42,7 @@ def robot_geometry(robot: Robot) -> pin.GeometryModel:
     """The robot's collision geometry from its URDF (loaded once per model hash)."""
     key = robot.model_hash
     if key not in _ROBOT_GEOMETRY:
-        _ROBOT_GEOMETRY[key] = pin.buildGeomFromUrdf(robot.model, str(robot.urdf_path), pin.COLLISION)
+        _ROBOT_GEOMETRY[key] = pin.buildGeomFromUrdfString(robot.model, robot.urdf.xml, pin.COLLISION)
     return _ROBOT_GEOMETRY[key]
 
 

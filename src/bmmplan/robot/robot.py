@@ -15,7 +15,9 @@ import pinocchio as pin
 from bmmplan.errors import RobotError
 from bmmplan.geometry import FloatArray, Pose
 from bmmplan.robot.agents import AGENT_SET_ORDER, ARMS, Agent, AgentSet
+from bmmplan.robot.checks import added_frames, base_rewrite, check_agents, check_one_dof
 from bmmplan.robot.description import AgentsSpec, load_agents_spec, load_disabled_pairs
+from bmmplan.robot.urdf import PreparedUrdf, package_search_path, prepare_urdf, resolve_uri
 
 logger = logging.getLogger(__name__)
 
@@ -54,8 +56,13 @@ class Robot:
             RobotError: a named joint or frame is not in the URDF, or a joint is
                 not a single-DOF joint.
         """
+        base_dir = Path(source).parent if source else urdf_path.parent
+        rewrite = base_rewrite(spec)
+        self.urdf: PreparedUrdf = prepare_urdf(
+            urdf_path, rewrite, [base_dir / d for d in spec.package_dirs], added_frames(spec), source=source
+        )
         try:
-            self.model: pin.Model = pin.buildModelFromUrdf(str(urdf_path))
+            self.model: pin.Model = pin.buildModelFromXML(self.urdf.xml)
         except (RuntimeError, ValueError) as exc:
             raise RobotError(f"cannot load URDF: {exc}", source=str(urdf_path)) from None
         self.urdf_path = urdf_path
@@ -63,21 +70,17 @@ class Robot:
         self.name = spec.name
         self.data = self.model.createData()
         self.nq: int = self.model.nq
-        if self.model.nq != self.model.nv:
-            raise RobotError(
-                "every joint must have one degree of freedom (continuous joints need limits)",
-                source=str(urdf_path),
-            )
+        check_one_dof(self.model, str(urdf_path))
         self.joint_names: tuple[str, ...] = tuple(self.model.names[1:])
+        self.base_joints: tuple[str, str, str] = spec.base.joints or rewrite.joints  # type: ignore[union-attr]
         self._agent_indices: dict[Agent, tuple[int, ...]] = {
-            Agent.BASE: self._indices(spec.base.joints, "base.joints", source),
+            Agent.BASE: self._indices(self.base_joints, "base.joints", source),
             Agent.LEFT: self._indices(spec.left.joints, "left.joints", source),
             Agent.RIGHT: self._indices(spec.right.joints, "right.joints", source),
         }
-        used = [i for idx in self._agent_indices.values() for i in idx]
-        if len(set(used)) != len(used):
-            raise RobotError("a joint is named by two agents", source=source, field="base.joints")
-        self.ee_frames: dict[Agent, str] = {Agent.LEFT: spec.left.ee_frame, Agent.RIGHT: spec.right.ee_frame}
+        check_agents(self.model, spec, self.base_joints, source)
+        self.wrapping: np.ndarray = np.array([n in self.urdf.wrapping for n in self.joint_names], dtype=bool)
+        self.ee_frames: dict[Agent, str] = {Agent.LEFT: spec.left.ee_name, Agent.RIGHT: spec.right.ee_name}
         self.mount_frames: dict[Agent, str] = {
             Agent.LEFT: spec.left.mount_frame,
             Agent.RIGHT: spec.right.mount_frame,
@@ -101,12 +104,11 @@ class Robot:
             for rank, agents in enumerate(AGENT_SET_ORDER)
         )
         disabled = spec.disabled_collisions
-        base_dir = Path(source).parent if source else urdf_path.parent
         self.disabled_pairs: tuple[tuple[str, str], ...] = (
-            tuple(load_disabled_pairs(base_dir / disabled)) if disabled else ()
+            tuple(load_disabled_pairs(self._disabled_file(disabled, base_dir, source))) if disabled else ()
         )
         digest = hashlib.sha256(urdf_path.read_bytes())
-        digest.update(spec.model_dump_json().encode())
+        digest.update(spec.hash_text().encode())
         self.model_hash: str = digest.hexdigest()[:16]
 
     # ------------------------------------------------------------------ loading
@@ -119,9 +121,14 @@ class Robot:
         """
         path = Path(agents_path)
         spec = load_agents_spec(path)
-        urdf = path.parent / spec.urdf
-        if not urdf.is_file():
-            raise RobotError(f"URDF file {spec.urdf!r} not found", source=str(path), field="urdf")
+        dirs = package_search_path([path.parent / d for d in spec.package_dirs])
+        urdf = resolve_uri(spec.urdf, path.parent, dirs)
+        if urdf is None or not urdf.is_file():
+            raise RobotError(
+                f"URDF file {spec.urdf!r} not found (package directories: {', '.join(map(str, dirs))})",
+                source=str(path),
+                field="urdf",
+            )
         return Robot(urdf, spec, source=str(path))
 
     @staticmethod
@@ -136,6 +143,13 @@ class Robot:
         data = resources.files("bmmplan.robot") / "data" / f"{name}.yaml"
         with resources.as_file(data) as path:
             return Robot.load(path)
+
+    def _disabled_file(self, name: str, base_dir: Path, source: str) -> Path:
+        dirs = package_search_path([base_dir / d for d in self.spec.package_dirs])
+        path = resolve_uri(name, base_dir, dirs)
+        if path is None or not path.is_file():
+            raise RobotError(f"file {name!r} not found", source=source, field="disabled_collisions")
+        return path
 
     def _indices(self, joints: Iterable[str], field: str, source: str) -> tuple[int, ...]:
         out = []

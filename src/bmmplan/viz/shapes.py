@@ -79,7 +79,7 @@ def robot_bodies(robot: Robot) -> tuple[pin.GeometryModel, list[RobotBody]]:
 
     Geometry kinds meshcat cannot draw are logged and left out.
     """
-    model = pin.buildGeomFromUrdf(robot.model, str(robot.urdf_path), pin.VISUAL)
+    model = pin.buildGeomFromUrdfString(robot.model, robot.urdf.xml, pin.VISUAL)
     bodies: list[RobotBody] = []
     names: set[str] = set()
     for index, obj in enumerate(model.geometryObjects):

@@ -59,6 +59,11 @@ __all__ = [
 
 _FALLBACK_LOGGED: set[tuple[str, Agent]] = set()
 
+EXACT_TOLERANCE = 1e-6
+"""Largest position [m] and rotation (Frobenius norm) error of an answer kept as exact.
+EAIK's own ``is_LS`` flag is not trusted: it marks exact answers of some arms as
+least-squares; every answer is checked by forward kinematics instead."""
+
 
 class ArmIK:
     """Closed-form IK of one arm: a free joint sampled over its range, EAIK for the 6R rest.
@@ -99,12 +104,15 @@ class ArmIK:
             self._chain = chain
             self._ee_rotation_inv = chain.ee_rotation.T
             self._build(chain.axes, chain.offsets)
+        why = "" if self._solvers else "EAIK has no decomposition for it"
+        if self._solvers and not self._usable():
+            why, self._solvers = "EAIK's answers for it fail the forward-kinematics check", []
         self._fallback: NumericalIK | None = None
-        if not self._solvers:
+        if why:
             key = (robot.model_hash, arm)
             if key not in _FALLBACK_LOGGED:
                 _FALLBACK_LOGGED.add(key)
-                logger.warning("EAIK has no decomposition for the %s arm: using numerical IK", arm.value)
+                logger.warning("%s arm: %s; using numerical IK", arm.value, why)
             self._fallback = NumericalIK(robot)
 
     @property
@@ -139,6 +147,27 @@ class ArmIK:
             HPRobot(axes, offsets, fixed_axes=[(self.free_joint, float(v))]) for v in self.free_values
         ]
 
+    def _usable(self, samples: int = 8) -> bool:
+        """True when the solvers give back exact answers for poses of known joint angles
+        (the free joint at a sampled value): at least all but one of ``samples``."""
+        rng = np.random.default_rng(0)
+        hits = 0
+        for k in range(samples):
+            q = rng.uniform(self._lower, self._upper)
+            if self.free_joint is not None:
+                q[self.free_joint] = self.free_values[k % len(self.free_values)]
+            hits += len(self.solve_in_mount(self._chain.matrices(q[None, :])[0])) > 0
+        return hits >= samples - 1
+
+    def _exact(self, sols: FloatArray, pose: FloatArray) -> FloatArray:
+        """The rows of ``sols`` whose forward kinematics meets ``pose`` (mount frame, 4x4)."""
+        if not len(sols):
+            return sols
+        rot, pos = self._chain.forward(sols)
+        pos_err = np.linalg.norm(pos - pose[:3, 3], axis=1)
+        rot_err = np.linalg.norm(rot - pose[:3, :3], axis=(1, 2))
+        return sols[(pos_err <= EXACT_TOLERANCE) & (rot_err <= EXACT_TOLERANCE)]
+
     def to_mount(self, q: FloatArray, target: pin.SE3) -> FloatArray:
         """The target in the arm's mount frame at ``q``, as a 4x4 matrix."""
         pin.framesForwardKinematics(self.robot.model, self._data, np.asarray(q, dtype=float))
@@ -155,15 +184,10 @@ class ArmIK:
         """
         goal = np.array(pose, dtype=float)
         goal[:3, :3] = goal[:3, :3] @ self._ee_rotation_inv
-        found, least_squares = [], []
-        for bot in self._solvers:
-            sol = bot.IK(goal)
-            found.append(sol.Q)
-            least_squares.append(sol.is_LS)
+        found = [np.asarray(bot.IK(goal).Q, dtype=float).reshape(-1, len(self._idx)) for bot in self._solvers]
         if not found:
             return np.zeros((0, len(self._idx)))
-        sols = np.concatenate(found)[~np.concatenate(least_squares).astype(bool)]
-        return self._within_limits(sols)  # EAIK's exact answers meet the pose to ~1e-13
+        return self._within_limits(self._exact(np.concatenate(found), np.asarray(pose, dtype=float)))
 
     def reachable_in_mount(self, poses: FloatArray) -> np.ndarray:
         """For many mount-frame poses (n, 4, 4): True where any exact solution is within limits."""
@@ -175,7 +199,7 @@ class ArmIK:
             if not len(todo):
                 break
             for k, sol in zip(todo, bot.IK_batched(list(goals[todo]), 1), strict=True):
-                sols = sol.Q[~np.asarray(sol.is_LS, dtype=bool)]
+                sols = self._exact(np.asarray(sol.Q, dtype=float).reshape(-1, len(self._idx)), poses[k])
                 found[k] = len(sols) > 0 and len(self._within_limits(sols)) > 0
         return found
 

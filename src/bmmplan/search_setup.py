@@ -14,11 +14,14 @@ import numpy as np
 from bmmplan.assignment.spatial import SpatialChecker, SpatialSettings
 from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.tree import AssignmentTree
+from bmmplan.errors import ProblemError
+from bmmplan.geometry import FloatArray
 from bmmplan.motion.window import MotionSettings, WindowPlanner
 from bmmplan.problem.build import start_configuration
 from bmmplan.problem.model import Problem
 from bmmplan.robot.agents import ARMS
 from bmmplan.robot.checker_cache import CheckerCache
+from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import ArmIK, IKSettings, NumericalIK
 from bmmplan.robot.robot import Robot
 
@@ -117,6 +120,7 @@ def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -
         robot, problem, spatial, checkers, motion_settings, rng, keyframes_while_planning=baseline
     )
     q0 = start_configuration(problem, robot)  # checks the start against the robot
+    check_start_free(problem, robot, q0)
     if motion_settings.timing.spline:
         # TOPP-RA loads SciPy's interpolation and matplotlib (about 0.8 s): a one-off
         # cost of the process, paid here, in the set-up, rather than by the first plan
@@ -129,3 +133,19 @@ def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -
         motion=motion,
         restrict=dict(settings.assignment) if settings.mode is Mode.ORACLE else {},
     )
+
+
+def check_start_free(problem: Problem, robot: Robot, q0: FloatArray) -> None:
+    """The robot's start touches nothing (objects where the problem puts them).
+
+    Raises:
+        ProblemError: naming the first colliding pair.
+    """
+    scene = WorldState.initial(problem, q0).scene(problem, robot)
+    pairs = CollisionChecker(robot, scene).colliding_pairs(q0)
+    if pairs:
+        a, b = pairs[0]
+        more = f" (and {len(pairs) - 1} more pairs)" if len(pairs) > 1 else ""
+        raise ProblemError(
+            f"the robot's start is in collision: {a} with {b}{more}", source=problem.source, field="start"
+        )

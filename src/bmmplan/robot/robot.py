@@ -66,6 +66,7 @@ class Robot:
         except (RuntimeError, ValueError) as exc:
             raise RobotError(f"cannot load URDF: {exc}", source=str(urdf_path)) from None
         self.urdf_path = urdf_path
+        self.source = source
         self.spec = spec
         self.name = spec.name
         self.data = self.model.createData()

@@ -1,0 +1,45 @@
+"""The PR2 examples (examples/pr2) solve, validate, and give single-arm work to single arms.
+
+Skipped when example-robot-data (bmmplan[examples]) is not installed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from bmmplan.api import robot_for, solve
+from bmmplan.problem.loading import load_problem
+from bmmplan.robot.urdf import find_package, package_search_path
+from bmmplan.search_setup import SearchSettings
+from bmmplan.solution import solution_dict
+from bmmplan.validation import validate
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "pr2"
+# the tasks one arm does alone in each example's plan (seed 0)
+SINGLE_ARM: dict[str, tuple[str, ...]] = {"board_on_wall": ("pick_tool", "attach_part"), "tray_carry": ()}
+
+pytestmark = pytest.mark.skipif(
+    find_package("example-robot-data", package_search_path()) is None,
+    reason="example-robot-data is not installed (pip install 'bmmplan[examples]')",
+)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(SINGLE_ARM))
+def test_pr2_example_solves_with_single_arms(name: str) -> None:
+    """A plan within the time limit, valid, every task assigned; one-arm tasks by one arm, no base;
+    the tray by both arms."""
+    problem = load_problem(EXAMPLES / f"{name}.yaml")
+    robot = robot_for(problem)
+    result = solve(problem, SearchSettings(seed=0, time_limit=150), robot=robot)
+    assert result.plan is not None, result.report.lines() if result.report else result.status
+    assignment = result.plan.assignment()
+    assert set(assignment) == set(problem.network.names)
+    for task in SINGLE_ARM[name]:
+        assert assignment[task] in ("left", "right"), (task, assignment[task])
+    if name == "tray_carry":
+        assert assignment["carry_tray"] == "left+right+base"
+    report = validate(solution_dict(result, problem, robot, "full", 0), problem, robot=robot)
+    assert report.valid, [str(v) for v in report.violations]

@@ -18,7 +18,10 @@ from bmmplan.validation import validate
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "pr2"
 # the tasks one arm does alone in each example's plan (seed 0)
-SINGLE_ARM: dict[str, tuple[str, ...]] = {"board_on_wall": ("pick_tool", "attach_part"), "tray_carry": ()}
+SINGLE_ARM: dict[str, tuple[str, ...]] = {
+    "board_on_wall": ("pick_part", "pick_tool", "attach_part"),
+    "tray_carry": (),
+}
 
 pytestmark = pytest.mark.skipif(
     find_package("example-robot-data", package_search_path()) is None,

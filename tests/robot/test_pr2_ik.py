@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from bmmplan.robot.agents import Agent
+from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import EXACT_TOLERANCE, ArmIK, IKStage, IKStatus
 from bmmplan.robot.robot import Robot
 
@@ -41,3 +42,20 @@ def test_pr2_batched_reachability_agrees_with_single_solves(pr2: Robot) -> None:
     single = [len(ik.solve_in_mount(p)) > 0 for p in poses]
     assert list(batch) == single
     assert not batch[0] and batch[-1]
+
+
+def test_pr2_hulls_are_conservative(pr2: Robot) -> None:
+    """The planner's checker (convex hulls) calls every configuration the exact meshes find
+    colliding colliding too; the hulls are convex shapes, the exact geometry meshes."""
+    hulls, exact = CollisionChecker(pr2), CollisionChecker(pr2, exact=True)
+    assert any(type(g.geometry).__name__.startswith("Convex") for g in hulls.geometry.geometryObjects)
+    assert not any(type(g.geometry).__name__.startswith("Convex") for g in exact.geometry.geometryObjects)
+    rng = np.random.default_rng(5)
+    exact_hits = 0
+    for _ in range(100):
+        q = pr2.random_configuration(rng)
+        if not exact.is_valid(q):
+            exact_hits += 1
+            assert not hulls.is_valid(q)
+    assert exact_hits > 0
+    assert hulls.is_valid(pr2.home) and exact.is_valid(pr2.home)

@@ -35,14 +35,30 @@ class Clearance:
     body_b: str
 
 
-_ROBOT_GEOMETRY: dict[str, pin.GeometryModel] = {}
+_ROBOT_GEOMETRY: dict[tuple[str, bool], pin.GeometryModel] = {}
 
 
-def robot_geometry(robot: Robot) -> pin.GeometryModel:
-    """The robot's collision geometry from its URDF (loaded once per model hash)."""
-    key = robot.model_hash
+def robot_geometry(robot: Robot, exact: bool = True) -> pin.GeometryModel:
+    """The robot's collision geometry from its URDF (loaded once per model hash).
+
+    Args:
+        robot: the robot.
+        exact: True: the URDF's meshes as they are; False: each mesh replaced by its
+            convex hull (computed once), which contains it and is checked many times
+            faster. Primitives (boxes, cylinders, spheres) are the same in both, and
+            so are the geometry objects' order and names.
+    """
+    key = (robot.model_hash, exact)
     if key not in _ROBOT_GEOMETRY:
-        _ROBOT_GEOMETRY[key] = pin.buildGeomFromUrdfString(robot.model, robot.urdf.xml, pin.COLLISION)
+        if exact:
+            _ROBOT_GEOMETRY[key] = pin.buildGeomFromUrdfString(robot.model, robot.urdf.xml, pin.COLLISION)
+        else:
+            hulls = pin.GeometryModel(robot_geometry(robot, True))
+            for obj in hulls.geometryObjects:
+                if isinstance(obj.geometry, coal.BVHModelBase):
+                    obj.geometry.buildConvexHull(True, "Qt")
+                    obj.geometry = obj.geometry.convex
+            _ROBOT_GEOMETRY[key] = hulls
     return _ROBOT_GEOMETRY[key]
 
 
@@ -76,7 +92,7 @@ def _gap_pairs(robot: Robot, self_padding: float) -> tuple[pin.GeometryModel, pi
     by every checker (the data is scratch space: use the checkers one at a time)."""
     key = (robot.model_hash, self_padding)
     if key not in _GAPS:
-        model, gm = robot.model, robot_geometry(robot)
+        model, gm = robot.model, robot_geometry(robot, exact=False)
         by_q = {i: agent for agent in Agent for i in robot.indices(agent)}
         agent_of = [by_q.get(model.joints[g.parentJoint].idx_q) for g in gm.geometryObjects]
         gap = gm.copy()
@@ -189,6 +205,7 @@ class CollisionChecker:
         *,
         padding: float = 0.0,
         self_padding: float = 0.0,
+        exact: bool = False,
     ) -> None:
         """Build the checker.
 
@@ -200,6 +217,8 @@ class CollisionChecker:
             self_padding: the margin between links of two different agents (one
                 arm and the other, an arm and the base), where larger than
                 ``padding`` [m]; IK goals keep the arms this far apart.
+            exact: check the robot's meshes as they are (the validator); by default
+                their convex hulls (the planner: conservative, and much faster).
         """
         self.robot = robot
         self.scene = scene or Scene()
@@ -207,7 +226,7 @@ class CollisionChecker:
         self.padding = padding
         self.self_padding = max(padding, self_padding)
         model = robot.model
-        gm = robot_geometry(robot).copy()
+        gm = robot_geometry(robot, exact).copy()
         self._body: list[str] = [model.frames[g.parentFrame].name for g in gm.geometryObjects]
         self._robot_count = len(self._body)
         for obs in self.scene.obstacles:

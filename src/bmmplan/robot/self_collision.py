@@ -17,7 +17,6 @@ from dataclasses import dataclass
 from itertools import combinations
 from pathlib import Path
 
-import coal
 import numpy as np
 import pinocchio as pin
 
@@ -47,17 +46,6 @@ class PairVerdicts:
             "Always": self.always,
             "Never": self.never,
         }
-
-
-def hull_geometry(gm: pin.GeometryModel) -> pin.GeometryModel:
-    """A copy of ``gm`` with every mesh replaced by its convex hull (primitives kept)."""
-    out = pin.GeometryModel(gm)
-    for obj in out.geometryObjects:
-        geo = obj.geometry
-        if isinstance(geo, coal.BVHModelBase):
-            geo.buildConvexHull(True, "Qt")
-            obj.geometry = geo.convex
-    return out
 
 
 def adjacent_links(robot: Robot, with_geometry: set[str]) -> set[LinkPair]:
@@ -101,9 +89,10 @@ def classify_pairs(
         (i, j) for i, j in combinations(range(exact.ngeoms), 2) if joint[i] != joint[j] and link[i] != link[j]
     ]
     pairs = [(i, j) for i, j in pairs if _pair(link[i], link[j]) not in adjacent]
+    hulls = pin.GeometryModel(robot_geometry(robot, exact=False))
     for i, j in pairs:
         exact.addCollisionPair(pin.CollisionPair(i, j))
-    hulls = hull_geometry(exact)
+        hulls.addCollisionPair(pin.CollisionPair(i, j))
     data, exact_data, hull_data = robot.model.createData(), pin.GeometryData(exact), pin.GeometryData(hulls)
 
     def colliding(q: np.ndarray) -> set[LinkPair]:

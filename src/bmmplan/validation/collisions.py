@@ -45,7 +45,7 @@ def check_collisions(timeline: Timeline, settings: ValidationSettings) -> Family
     for phase in contact_phases(timeline):
         key = (phase.attachments, phase.scene.obstacles, phase.scene.allowed_contacts)
         if key not in checkers:
-            checkers[key] = CollisionChecker(timeline.robot, phase.scene, phase.attachments)
+            checkers[key] = CollisionChecker(timeline.robot, phase.scene, phase.attachments, exact=True)
         checker = checkers[key]
         lo = int(np.searchsorted(times, phase.start - settings.time_tolerance, side="left"))
         hi = int(np.searchsorted(times, phase.end + settings.time_tolerance, side="right"))

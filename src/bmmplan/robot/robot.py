@@ -110,6 +110,8 @@ class Robot:
         )
         digest = hashlib.sha256(urdf_path.read_bytes())
         digest.update(spec.hash_text().encode())
+        for mesh in self.urdf.meshes:  # their content, not their place: the same robot hashes alike anywhere
+            digest.update(mesh.read_bytes())
         self.model_hash: str = digest.hexdigest()[:16]
 
     # ------------------------------------------------------------------ loading

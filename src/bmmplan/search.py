@@ -1,17 +1,18 @@
 """The two-layer search (the paper's Algorithms 1 and 2) with its caching scheme.
 
 Layer 1 is one assignment tree per temporal window; layer 2 plans the motion of
-a complete assignment window by window. ``SelectNextTree`` is the loop in
+a complete assignment window by window. ``SelectNextTree`` is the loop of
 :meth:`TwoLayerSearch.run`: a branch found in window i moves on to window i+1;
 an exhausted tree backs up to window i-1 and prunes that window's branch (when
 the first window's tree is exhausted and a sampled check pruned something, the
 search restarts from it with fresh samples, see ``SearchSettings.restarts``); a
-motion failure in window i goes back to window i's tree, prunes that branch and
-takes the next, keeping every earlier window's motion (cached) and rebuilding
-only the later windows' trees, whose start has changed. The baseline mode
-enumerates complete assignments in the same order with task rules only and
-re-plans all motion from scratch after each failure; the oracle mode plans one
-given assignment.
+motion failure in window i goes back to window i's tree and prunes the node
+whose motion failed (every branch through it would meet the same motion), then
+takes the next branch, rebuilding only the later windows' trees, whose start
+has changed. With caching, every earlier window keeps its motion; without it
+(an ablation, see :class:`~bmmplan.search_setup.Techniques`), the next complete
+assignment's motion is planned from scratch. The oracle mode plans one given
+assignment.
 """
 
 from __future__ import annotations
@@ -19,10 +20,12 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
+from bmmplan.assignment.heuristics import task_rule
 from bmmplan.assignment.node import Node, PruneReason, Rule
 from bmmplan.assignment.state import WorldState
-from bmmplan.assignment.tree import AssignmentTree, BranchStatus
+from bmmplan.assignment.tree import AssignmentTree, BranchStatus, found_when_checked
 from bmmplan.motion.window import WindowPlan
 from bmmplan.plan import Plan
 from bmmplan.problem.model import Problem
@@ -38,6 +41,58 @@ from bmmplan.search_result import (
 from bmmplan.search_setup import Components, Mode, SearchSettings, build_components
 
 logger = logging.getLogger(__name__)
+
+SAMPLED_RULES = frozenset({Rule.IK.value, Rule.COLLISION.value, Rule.CONSTRAINED.value, Rule.MOTION.value})
+
+
+@dataclass
+class _Loop:
+    """Where the search stands: each window's tree and branch, and what it found.
+
+    Attributes:
+        trees: each window's assignment tree (``None``: not built yet).
+        leaves: each window's current branch, by its last node.
+        window: the window being assigned (0-based).
+        round_start: index in ``Components.trees_built`` of this round's first tree.
+        best: the plan of least execution time so far.
+        first_time: when the first plan was found [s from the start].
+        plans: complete plans found.
+        status: how the search ends, when it does.
+    """
+
+    trees: list[AssignmentTree | None]
+    leaves: list[Node | None]
+    window: int = 0
+    round_start: int = 0
+    best: Plan | None = None
+    first_time: float | None = None
+    plans: int = 0
+    status: SearchStatus = SearchStatus.INFEASIBLE
+
+    @staticmethod
+    def start(n: int) -> _Loop:
+        """Nothing built yet for ``n`` windows."""
+        return _Loop([None] * n, [None] * n)
+
+    def clear_from(self, j: int) -> None:
+        """Forget the trees and branches of windows j and later (their start changes)."""
+        for k in range(j, len(self.trees)):
+            self.trees[k], self.leaves[k] = None, None
+
+
+@dataclass(frozen=True)
+class _MotionFailure:
+    """Where a complete assignment's motion failed.
+
+    Attributes:
+        window: the window (0-based).
+        task: the task whose motion failed (``None``: the window as a whole, e.g. the deadline).
+        message: why.
+    """
+
+    window: int
+    task: str | None
+    message: str
 
 
 class TwoLayerSearch:
@@ -56,125 +111,140 @@ class TwoLayerSearch:
         self.progress = progress or (lambda event: None)
         self.windows = temporal_windows(problem.network)
         self.parts: Components = build_components(problem, robot, self.settings)
+        self.restarts = 0
+        self._last_failure = ""
         self._window_cache: dict[bytes, WindowPlan] = {}
 
     def run(self) -> SearchResult:
         """Search until a plan is found and improved, the trees are exhausted or time runs out."""
-        cfg = self.settings
         t0 = time.perf_counter()
-        deadline = t0 + cfg.time_limit
-        parts = self.parts
+        deadline = t0 + self.settings.time_limit
+        loop = _Loop.start(len(self.windows))
+        while self._step(loop, t0, deadline):
+            pass
+        return self._result(loop, time.perf_counter() - t0)
+
+    def _step(self, loop: _Loop, t0: float, deadline: float) -> bool:
+        """One move of ``SelectNextTree``; False when the search ends."""
+        now = time.perf_counter()
+        if now > deadline:
+            loop.status = SearchStatus.TIMEOUT
+            return False
+        if loop.first_time is not None and now - t0 > loop.first_time + self.settings.improve_time:
+            return False
+        i = loop.window
+        res = self._tree(loop).next_branch(deadline)
+        if res.status is BranchStatus.TIMEOUT:
+            loop.status = SearchStatus.TIMEOUT
+            return False
+        if res.status is BranchStatus.EXHAUSTED:
+            return self._back_up(loop)
+        loop.leaves[i] = res.leaf
+        loop.clear_from(i + 1)
+        self.progress(ProgressEvent("branch", i, self.parts.branches(), self._planner_calls()))
+        if i < len(self.windows) - 1:
+            loop.window += 1
+            return True
+        return self._try_assignment(loop, t0, deadline)
+
+    def _tree(self, loop: _Loop) -> AssignmentTree:
+        """The current window's tree, built when first needed."""
+        i = loop.window
+        tree = loop.trees[i]
+        if tree is None:
+            parts = self.parts
+            start = parts.start if i == 0 else self._end_state(loop.leaves[i - 1])
+            tree = AssignmentTree(
+                self.problem,
+                self.robot,
+                self.windows[i],
+                start,
+                parts.tree_spatial,
+                parts.restrict,
+                task_rules=parts.techniques.task_rules,
+            )
+            loop.trees[i] = tree
+            parts.trees_built.append(tree)
+        return tree
+
+    def _back_up(self, loop: _Loop) -> bool:
+        """The current window's tree is exhausted: back up one window, or restart; False when done."""
+        i = loop.window
+        if i == 0:
+            if not self._restart(loop.round_start):
+                return False
+            loop.round_start = len(self.parts.trees_built)
+            loop.clear_from(0)
+            return True
+        loop.clear_from(i)
+        loop.window = i - 1
+        prev, prev_tree = loop.leaves[i - 1], loop.trees[i - 1]
+        assert prev is not None and prev_tree is not None
+        prev_tree.prune_branch(
+            prev, PruneReason(Rule.MOTION, f"window {i + 1} has no feasible branch after it")
+        )
+        return True
+
+    def _try_assignment(self, loop: _Loop, t0: float, deadline: float) -> bool:
+        """Plan a complete assignment's motion; False when the search ends."""
         n = len(self.windows)
-        trees: list[AssignmentTree | None] = [None] * n
-        leaves: list[Node | None] = [None] * n
-        best: Plan | None = None
-        first_time: float | None = None
-        plans = 0
-        i = 0
-        round_start = 0
-        status = SearchStatus.INFEASIBLE
-        while True:
-            if time.perf_counter() > deadline:
-                status = SearchStatus.TIMEOUT
-                break
-            if (
-                best is not None
-                and first_time is not None
-                and time.perf_counter() - t0 > first_time + cfg.improve_time
-            ):
-                break
-            tree = trees[i]
-            if tree is None:
-                start = parts.start if i == 0 else self._end_state(leaves[i - 1])
-                tree = AssignmentTree(
-                    self.problem, self.robot, self.windows[i], start, parts.tree_spatial, parts.restrict
-                )
-                trees[i] = tree
-                parts.trees_built.append(tree)
-            res = tree.next_branch(deadline)
-            if res.status is BranchStatus.TIMEOUT:
-                status = SearchStatus.TIMEOUT
-                break
-            if res.status is BranchStatus.EXHAUSTED:
-                if i == 0:
-                    if not self._restart(round_start):
-                        break
-                    round_start = len(parts.trees_built)
-                    trees, leaves = [None] * n, [None] * n
-                    continue
-                trees[i], leaves[i] = None, None
-                i -= 1
-                prev, prev_tree = leaves[i], trees[i]
-                assert prev is not None and prev_tree is not None
-                why = PruneReason(Rule.MOTION, f"window {i + 2} has no feasible branch after it")
-                prev_tree.prune_branch(prev, why)
-                continue
-            leaves[i] = res.leaf
-            for j in range(i + 1, n):
-                trees[j], leaves[j] = None, None
-            self.progress(ProgressEvent("branch", i, parts.branches(), self._planner_calls()))
-            if i < n - 1:
-                i += 1
-                continue
-            fail_at, plan = self._plan_motion(leaves, deadline)
-            if plan is not None:
-                plans += 1
-                if best is None or plan.cost < best.cost:
-                    best = plan
-                if first_time is None:
-                    first_time = time.perf_counter() - t0
-                self.progress(
-                    ProgressEvent("plan", n - 1, parts.branches(), self._planner_calls(), plan.cost)
-                )
-                status = SearchStatus.SOLVED
-                if cfg.improve_time <= 0 or cfg.mode is Mode.ORACLE:
-                    break
-                fail_at = n - 1
-                reason = PruneReason(Rule.MOTION, "explored (a plan was found)")
-            else:
-                if time.perf_counter() > deadline:
-                    status = SearchStatus.SOLVED if best else SearchStatus.TIMEOUT
-                    break
-                reason = PruneReason(Rule.MOTION, self._last_failure)
-                if cfg.mode is Mode.BASELINE:
-                    fail_at = n - 1  # no caching: take the next complete assignment in order
-            assert fail_at is not None
-            leaf, fail_tree = leaves[fail_at], trees[fail_at]
-            assert leaf is not None and fail_tree is not None
-            fail_tree.prune_branch(leaf, reason)
-            for j in range(fail_at + 1, n):
-                trees[j], leaves[j] = None, None
-            i = fail_at
-        if best is not None:
-            status = SearchStatus.SOLVED
-        elapsed = time.perf_counter() - t0
+        outcome = self._plan_motion(loop.leaves, deadline)
+        if isinstance(outcome, Plan):
+            loop.plans += 1
+            if loop.best is None or outcome.cost < loop.best.cost:
+                loop.best = outcome
+            if loop.first_time is None:
+                loop.first_time = time.perf_counter() - t0
+            self.progress(
+                ProgressEvent("plan", n - 1, self.parts.branches(), self._planner_calls(), outcome.cost)
+            )
+            loop.status = SearchStatus.SOLVED
+            if self.settings.improve_time <= 0 or self.settings.mode is Mode.ORACLE:
+                return False
+            self._prune(loop, _MotionFailure(n - 1, None, "explored (a plan was found)"))
+            return True
+        if time.perf_counter() > deadline:
+            loop.status = SearchStatus.SOLVED if loop.best else SearchStatus.TIMEOUT
+            return False
+        self._prune(loop, outcome)
+        return True
+
+    def _prune(self, loop: _Loop, failure: _MotionFailure) -> None:
+        """Prune the node whose motion failed (the branch's leaf when no task is named); go back to its window."""
+        j = failure.window
+        leaf, tree = loop.leaves[j], loop.trees[j]
+        assert leaf is not None and tree is not None
+        node = next((nd for nd in leaf.branch() if nd.task == failure.task), leaf)
+        tree.prune_branch(node, PruneReason(Rule.MOTION, failure.message))
+        loop.clear_from(j + 1)
+        loop.window = j
+
+    def _result(self, loop: _Loop, elapsed: float) -> SearchResult:
+        parts = self.parts
+        status = SearchStatus.SOLVED if loop.best is not None else loop.status
         report = (
             None
-            if best is not None
+            if loop.best is not None
             else infeasibility_report(parts.trees_built, self._last_failure, self.restarts)
         )
         return SearchResult(
             status,
-            best,
-            plans,
-            first_time,
+            loop.best,
+            loop.plans,
+            loop.first_time,
             elapsed,
             {**collect_stats(parts, elapsed), "restarts": self.restarts},
-            tuple(t for t in trees if t is not None),
+            tuple(t for t in loop.trees if t is not None),
             tuple(self.windows),
             report,
         )
-
-    _last_failure: str = ""
-    restarts: int = 0
 
     def _restart(self, round_start: int) -> bool:
         """Whether to search again after every tree of this round was exhausted."""
         if self.restarts >= self.settings.restarts:
             return False
-        sampled = {Rule.IK.value, Rule.COLLISION.value, Rule.CONSTRAINED.value, Rule.MOTION.value}
         trees = self.parts.trees_built[round_start:]
-        if not any(sampled & t.stats.pruned.keys() for t in trees):
+        if not any(SAMPLED_RULES & t.stats.pruned.keys() for t in trees):
             return False  # the rules alone ruled every branch out: new samples cannot help
         self.restarts += 1
         logger.info("every window's tree is exhausted: restart %d with fresh samples", self.restarts)
@@ -188,8 +258,8 @@ class TwoLayerSearch:
         s = self.parts.motion.stats
         return s.p2p_calls + self.parts.spatial.stats.follow_calls
 
-    def _plan_motion(self, leaves: list[Node | None], deadline: float) -> tuple[int | None, Plan | None]:
-        """Plan every window's motion in order; the index of the window that failed, or the plan."""
+    def _plan_motion(self, leaves: list[Node | None], deadline: float) -> Plan | _MotionFailure:
+        """Plan every window's motion in order: the plan, or where it failed."""
         parts = self.parts
         state = parts.motion_start
         plans: list[WindowPlan] = []
@@ -197,23 +267,58 @@ class TwoLayerSearch:
         for j, leaf in enumerate(leaves):
             assert leaf is not None
             nodes = leaf.branch()
-            key = b"%d|" % j + "|".join(nd.label for nd in nodes).encode() + b"|" + state.signature()
-            wp = self._window_cache.get(key) if self.settings.mode is not Mode.BASELINE else None
-            if wp is None:
-                wp = parts.motion.plan(nodes, state, deadline)
-                if self.settings.mode is not Mode.BASELINE:
-                    self._window_cache[key] = wp
-            else:
-                parts.motion.stats.cache_hits += 1
+            wp = self._window_motion(j, nodes, state, deadline)
             self.progress(ProgressEvent("motion", j, parts.branches(), self._planner_calls()))
             if not wp.ok:
                 self._last_failure = f"window {j + 1}, task {wp.failed_task}: {wp.message}"
                 logger.info("motion failed: %s", self._last_failure)
-                return j, None
+                return _MotionFailure(j, wp.failed_task, self._last_failure)
             plans.append(wp)
             branches.append(nodes)
             state = wp.end_state
             if time.perf_counter() > deadline:
-                return j, None
+                return _MotionFailure(j, None, "the search's time limit was reached")
         assert parts.motion_start.q is not None
-        return None, Plan.build(self.problem, branches, plans, parts.motion_start.q)
+        return Plan.build(self.problem, branches, plans, parts.motion_start.q)
+
+    def _window_motion(
+        self, j: int, nodes: tuple[Node, ...], state: WorldState, deadline: float
+    ) -> WindowPlan:
+        """One window's motion: from the cache (with caching), or planned."""
+        parts = self.parts
+        caching = parts.techniques.caching
+        key = b"%d|" % j + "|".join(nd.label for nd in nodes).encode() + b"|" + state.signature()
+        wp = self._window_cache.get(key) if caching else None
+        if wp is not None:
+            parts.motion.stats.cache_hits += 1
+            return wp
+        wp = self._plan_checked(nodes, state, deadline)
+        if caching:
+            self._window_cache[key] = wp
+        return wp
+
+    def _plan_checked(self, nodes: tuple[Node, ...], state: WorldState, deadline: float) -> WindowPlan:
+        """The window's motion; without task rules and spatial checks (the baseline), a node
+        that breaks a rule has its motion planned, then fails: the rules are checked on the
+        planned motion, as a planner without them would only learn from the finished plan."""
+        tech = self.parts.techniques
+        broken = None if tech.task_rules or tech.spatial else _first_broken(self.problem, nodes)
+        if broken is None:
+            return self.parts.motion.plan(nodes, state, deadline)
+        k, reason = broken
+        wp = self.parts.motion.plan(nodes[: k + 1], state, deadline)
+        if not wp.ok:
+            return wp
+        self.parts.motion.stats.windows_failed += 1
+        why = found_when_checked(reason, "its motion was planned")
+        return WindowPlan(False, wp.segments, wp.end_state, nodes[k].task, str(why))
+
+
+def _first_broken(problem: Problem, nodes: tuple[Node, ...]) -> tuple[int, PruneReason] | None:
+    """The first node of a branch that breaks a task rule, with the rule's reason."""
+    for k, node in enumerate(nodes):
+        assert node.task is not None and node.agent_set is not None and node.parent is not None
+        reason = task_rule(problem, problem.network.task(node.task), node.agent_set, node.parent.state)
+        if reason is not None:
+            return k, reason
+    return None

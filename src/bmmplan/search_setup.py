@@ -17,23 +17,71 @@ from bmmplan.assignment.tree import AssignmentTree
 from bmmplan.motion.window import MotionSettings, WindowPlanner
 from bmmplan.problem.build import start_configuration
 from bmmplan.problem.model import Problem
-from bmmplan.robot.agents import ARMS
+from bmmplan.robot.agents import ARMS, Agent
 from bmmplan.robot.checker_cache import CheckerCache
 from bmmplan.robot.ik import ArmIK, IKSettings, NumericalIK
 from bmmplan.robot.robot import Robot
 
 if TYPE_CHECKING:
-    from bmmplan.robot.capability import CapabilitySettings
+    from bmmplan.robot.capability import CapabilityMap, CapabilitySettings
 
 logger = logging.getLogger(__name__)
 
 
-class Mode(enum.Enum):
-    """How the search runs."""
+@dataclass(frozen=True)
+class Techniques:
+    """Which of the paper's three techniques a search uses.
 
-    FULL = "full"  # spatial checks and caching (the paper's method)
-    BASELINE = "baseline"  # task rules only; every failure re-plans from scratch
-    ORACLE = "oracle"  # plan one given assignment: the unavoidable work
+    Everything else is the same in every mode: one goal sampler (the spatial
+    checker: closed-form IK where one arm moves alone, numerical IK otherwise,
+    base seeds from the inverse capability maps, the same seeds and budgets), the
+    same motion planners, the same depth-first order of assignments.
+
+    Attributes:
+        task_rules: prune a node by the task-constraint rules when it is generated.
+            Without them the node is kept, and a node that breaks a rule fails when
+            it is checked: after its spatial check, or, without spatial checks,
+            after its motion is planned; the plan still obeys every relation.
+        spatial: check a node (capability map, IK, the prescribed path) when the
+            search reaches it, and prune it when the check fails. Without it the
+            tree assigns symbolically, every complete assignment goes to the motion
+            layer, and the motion layer draws each node's goals with the same
+            sampler, from the state its motion actually reached; the capability map
+            prunes nothing (it still seeds the base).
+        caching: after a motion failure in window i, keep the motion of windows
+            1..i-1 (and the motion layer's cache of paths and timings). Without it,
+            the motion of the next complete assignment is planned from scratch.
+    """
+
+    task_rules: bool = True
+    spatial: bool = True
+    caching: bool = True
+
+
+class Mode(enum.Enum):
+    """How the search runs: the paper's method, an ablation of it, or one given assignment."""
+
+    FULL = "full"  # task rules, spatial checks and caching (the paper's method)
+    NO_SPATIAL = "no-spatial"  # task rules and caching; every branch goes to motion planning
+    NO_CACHING = "no-caching"  # task rules and spatial checks; a motion failure re-plans all motion
+    NO_RULES = "no-rules"  # spatial checks and caching; a node breaking a rule fails when checked
+    BASELINE = "baseline"  # none of the three: direct motion planning of each complete assignment
+    ORACLE = "oracle"  # plan one given assignment (full mode's techniques): the unavoidable work
+
+    @property
+    def techniques(self) -> Techniques:
+        """The techniques this mode uses."""
+        return _TECHNIQUES[self]
+
+
+_TECHNIQUES = {
+    Mode.FULL: Techniques(),
+    Mode.NO_SPATIAL: Techniques(spatial=False),
+    Mode.NO_CACHING: Techniques(caching=False),
+    Mode.NO_RULES: Techniques(task_rules=False),
+    Mode.BASELINE: Techniques(task_rules=False, spatial=False, caching=False),
+    Mode.ORACLE: Techniques(),
+}
 
 
 @dataclass(frozen=True)
@@ -41,7 +89,7 @@ class SearchSettings:
     """Settings of a whole search.
 
     Attributes:
-        mode: full, baseline or oracle.
+        mode: full, an ablation mode (see :class:`Techniques`) or oracle.
         time_limit: t_max, the overall limit [s].
         improve_time: after the first plan, keep looking for a faster one this long [s].
         seed: the seed of every random choice.
@@ -81,6 +129,7 @@ class Components:
     tree_spatial: SpatialChecker | None
     motion: WindowPlanner
     restrict: dict[str, str]
+    techniques: Techniques = field(default_factory=Techniques)
     trees_built: list[AssignmentTree] = field(default_factory=list)
 
     def branches(self) -> int:
@@ -89,32 +138,33 @@ class Components:
 
 
 def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -> Components:
-    """Assemble the spatial check, the motion layer and the start state for a search."""
+    """Assemble the spatial check, the motion layer and the start state for a search.
+
+    The goal sampler is built the same way in every mode; the mode's
+    :class:`Techniques` decide only who calls it and what a failure prunes.
+    """
+    tech = settings.mode.techniques
     rng = np.random.default_rng(settings.seed)
     arm_ik = {arm: ArmIK(robot, arm, settings.closed_form_samples) for arm in ARMS}
-    maps = {}
+    maps = _capability_maps(robot, settings)
     seeder = None
-    if settings.mode is not Mode.BASELINE and settings.spatial.use_capability_map:
-        from bmmplan.robot.base_placement import MapSeeds, MixedSeeds, RandomSeeds, inverse_map
-        from bmmplan.robot.capability import CapabilityMap
+    if maps:
+        from bmmplan.robot.base_placement import MapSeeds, MixedSeeds, RandomSeeds
 
-        maps = {arm: CapabilityMap.load_or_build(robot, arm, settings.capability) for arm in ARMS}
-        for cap in maps.values():  # precomputation, like the maps: built here, not in the search
-            inverse_map(robot, cap)
         # base poses from the inverse maps, alternating with random ones
         seeder = MixedSeeds(RandomSeeds(robot, settings.ik.base_radius), MapSeeds(robot, maps, arm_ik))
     ik = NumericalIK(robot, settings.ik, seeder=seeder)
     checkers = CheckerCache(robot, settings.spatial.padding)
-    baseline = settings.mode is Mode.BASELINE
     spatial_settings = settings.spatial
-    if baseline:  # no capability map, goals sampled numerically (see WindowPlanner)
-        spatial_settings = dataclasses.replace(spatial_settings, use_capability_map=False, closed_form=False)
-    spatial = SpatialChecker(robot, problem, ik, arm_ik, maps, spatial_settings, rng, checkers)
+    if not tech.spatial:  # the map seeds the base but prunes nothing
+        spatial_settings = dataclasses.replace(spatial_settings, use_capability_map=False)
+    pruning_maps = maps if tech.spatial else {}
+    spatial = SpatialChecker(robot, problem, ik, arm_ik, pruning_maps, spatial_settings, rng, checkers)
     motion_settings = settings.motion
-    if baseline and motion_settings.cache:
+    if not tech.caching and motion_settings.cache:
         motion_settings = dataclasses.replace(motion_settings, cache=False)
     motion = WindowPlanner(
-        robot, problem, spatial, checkers, motion_settings, rng, keyframes_while_planning=baseline
+        robot, problem, spatial, checkers, motion_settings, rng, keyframes_while_planning=not tech.spatial
     )
     q0 = start_configuration(problem, robot)  # checks the start against the robot
     if motion_settings.timing.spline:
@@ -122,10 +172,24 @@ def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -
         # cost of the process, paid here, in the set-up, rather than by the first plan
         importlib.import_module("toppra")
     return Components(
-        start=WorldState.initial(problem, None if baseline else q0),
+        start=WorldState.initial(problem, q0 if tech.spatial else None),
         motion_start=WorldState.initial(problem, q0),
         spatial=spatial,
-        tree_spatial=None if baseline else spatial,
+        tree_spatial=spatial if tech.spatial else None,
         motion=motion,
         restrict=dict(settings.assignment) if settings.mode is Mode.ORACLE else {},
+        techniques=tech,
     )
+
+
+def _capability_maps(robot: Robot, settings: SearchSettings) -> dict[Agent, CapabilityMap]:
+    """Each arm's capability map, its inverse map built (empty when the settings turn the maps off)."""
+    if not settings.spatial.use_capability_map:
+        return {}
+    from bmmplan.robot.base_placement import inverse_map
+    from bmmplan.robot.capability import CapabilityMap
+
+    maps = {arm: CapabilityMap.load_or_build(robot, arm, settings.capability) for arm in ARMS}
+    for cap in maps.values():  # precomputation, like the maps: built here, not in the search
+        inverse_map(robot, cap)
+    return maps

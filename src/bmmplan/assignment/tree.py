@@ -6,7 +6,10 @@ tried first (the branch-guiding heuristic). Each child is pruned at birth by
 the task-constraint rules; its spatial check runs when the search first reaches
 it, so siblings after the first feasible one cost nothing unless the search
 backs up to them. The order in which branches are found is the same as with
-checks at birth. A pruned node keeps its reason.
+checks at birth. A pruned node keeps its reason. Without task rules (an
+ablation) a node that breaks one is kept at birth and pruned after its spatial
+check instead; a node whose motion failed is never returned again, nor is
+anything below it.
 """
 
 from __future__ import annotations
@@ -79,6 +82,7 @@ class AssignmentTree:
         start: WorldState,
         spatial: SpatialChecker | None,
         restrict: Mapping[str, str] | None = None,
+        task_rules: bool = True,
     ) -> None:
         """Build the tree; nothing is expanded yet.
 
@@ -89,6 +93,8 @@ class AssignmentTree:
             start: the world when the window starts.
             spatial: the spatial check, or ``None`` to prune by task rules only (baseline).
             restrict: task name -> agent-set name, to plan one given assignment (oracle).
+            task_rules: prune by the task-constraint rules at birth; ``False``: after
+                the spatial check (without one, the search checks them after motion).
         """
         self.problem = problem
         self.robot = robot
@@ -96,6 +102,7 @@ class AssignmentTree:
         self.start = start
         self.spatial = spatial
         self.restrict = dict(restrict or {})
+        self.task_rules = task_rules
         self.stats = TreeStats()
         self.root = Node(0, None, None, None, start)
         self.nodes: list[Node] = [self.root]
@@ -112,7 +119,7 @@ class AssignmentTree:
             if time.perf_counter() > deadline:
                 return BranchResult(BranchStatus.TIMEOUT)
             _, _, node = heapq.heappop(self._heap)
-            if not self._settle(node):
+            if _below_failed(node) or not self._settle(node):
                 continue
             if node.depth == len(self.window.tasks):
                 node.status = NodeStatus.LEAF
@@ -122,7 +129,11 @@ class AssignmentTree:
         return BranchResult(BranchStatus.EXHAUSTED)
 
     def prune_branch(self, leaf: Node, reason: PruneReason) -> None:
-        """Mark a branch whose motion failed, so that it is never returned again."""
+        """Mark a branch whose motion failed, so that it is never returned again.
+
+        ``leaf`` may be any node of the branch (the one whose motion failed): no
+        branch through it is returned again.
+        """
         leaf.status = NodeStatus.FAILED
         leaf.reason = reason
         self.stats.pruned[reason.rule.value] += 1
@@ -161,7 +172,7 @@ class AssignmentTree:
         self.nodes.append(child)
         parent.children.append(child)
         self.stats.generated += 1
-        reason = task_rule(self.problem, task, agent_set, parent.state)
+        reason = task_rule(self.problem, task, agent_set, parent.state) if self.task_rules else None
         if reason is not None:
             self._prune(child, reason)
         elif self.spatial is None:
@@ -178,6 +189,11 @@ class AssignmentTree:
         if outcome.keyframes is None:
             self._prune(node, outcome.reason)
             return False
+        if not self.task_rules:  # the rules were not asked at birth: the node fails now
+            broken = task_rule(self.problem, task, node.agent_set, node.parent.state)
+            if broken is not None:
+                self._prune(node, found_when_checked(broken, "its spatial check"))
+                return False
         self._admit(node, outcome.keyframes)
         return True
 
@@ -196,3 +212,18 @@ class AssignmentTree:
         q_post = kf.q_post if self.spatial is not None else None
         parent = node.parent.state
         node.state = advance(self.problem, parent, task, node.agent_set, kf.grips, kf.post_pose, q_post)
+
+
+def found_when_checked(reason: PruneReason, check: str) -> PruneReason:
+    """A task rule's reason, found by ``check`` rather than when the node was generated."""
+    return PruneReason(reason.rule, f"{reason.detail} (found after {check})", reason.pose, reason.pair)
+
+
+def _below_failed(node: Node) -> bool:
+    """True when the node or one above it completed a branch whose motion failed."""
+    at: Node | None = node
+    while at is not None:
+        if at.status is NodeStatus.FAILED:
+            return True
+        at = at.parent
+    return False

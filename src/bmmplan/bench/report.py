@@ -14,8 +14,24 @@ from typing import Any
 
 from bmmplan.solution import atomic_write
 
-MODE_ORDER = ("full", "oracle", "baseline")
-COLOURS = {"full": "#1f77b4", "oracle": "#2ca02c", "baseline": "#d62728"}
+MODE_ORDER = ("full", "oracle", "no-spatial", "no-caching", "no-rules", "baseline")
+COLOURS = {
+    "full": "#1f77b4",
+    "oracle": "#2ca02c",
+    "no-spatial": "#ff7f0e",
+    "no-caching": "#9467bd",
+    "no-rules": "#8c564b",
+    "baseline": "#d62728",
+}
+# the paper's techniques each mode uses: task rules, spatial checks, caching
+TECHNIQUES = {
+    "full": "R S C",
+    "oracle": "R S C, one assignment",
+    "no-spatial": "R · C",
+    "no-caching": "R S ·",
+    "no-rules": "· S C",
+    "baseline": "· · ·",
+}
 
 
 def _num(value: float | None, fmt: str = ".2f") -> str:
@@ -54,6 +70,33 @@ def table_ii(data: dict[str, Any]) -> str:
             f"| {_ratio(ratios.get('full/baseline', {}).get('time'))} "
             f"| {_ratio(ratios.get('full/oracle', {}).get('time'))} | {solved} |"
         )
+    return "\n".join(lines)
+
+
+def _factor(entry: dict[str, Any] | None) -> str:
+    if entry is None or entry["value"] is None:
+        return "—"
+    return ("≥ " if entry["bound"] == "lower" else "") + f"{entry['value']:.1f}×"
+
+
+def ablation_table(data: dict[str, Any]) -> str:
+    """One row per scenario and mode: time and planner calls, each against full mode, and valid plans."""
+    lines = [
+        "| scenario | mode | techniques | time [s] | × full | planner calls | × full | valid plans |",
+        "|---|---|---|---:|---:|---:|---:|:---:|",
+    ]
+    for name, modes in data["scenarios"].items():
+        ratios = data["ratios"].get(name, {})
+        for m in (x for x in MODE_ORDER if x in modes):
+            s = modes[m]
+            against = ratios.get(f"{m}/full", {})
+            calls = f"{_num(s['planner_calls_median'], '.0f')} ({s['planner_calls_min']}–{s['planner_calls_max']})"
+            valid = round(s["solved"] * s["runs"])
+            lines.append(
+                f"| {name} | {m} | {TECHNIQUES.get(m, '')} | {_range(s)} "
+                f"| {'1' if m == 'full' else _factor(against.get('time'))} | {calls} "
+                f"| {'1' if m == 'full' else _factor(against.get('planner_calls'))} | {valid} / {s['runs']} |"
+            )
     return "\n".join(lines)
 
 
@@ -139,7 +182,7 @@ def _table_ii_section(data: dict[str, Any]) -> list[str]:
     s, o = data["settings"], data["overall"]
     return [
         f"Seeds {_seeds(s['seeds'])}; t_max {s['time_limit']:g} s (full, oracle), "
-        f"{s['baseline_time_limit']:g} s (baseline); capability map {'on' if s['use_capability_map'] else 'off'}; "
+        f"{s['baseline_time_limit']:g} s (the ablation modes); capability map {'on' if s['use_capability_map'] else 'off'}; "
         f"Table II part {data['wall_s']:.0f} s in all.",
         "",
         "## Time to the first valid plan (median (min–max) over seeds) [s]",
@@ -150,6 +193,13 @@ def _table_ii_section(data: dict[str, Any]) -> list[str]:
         f"{_num(o['mean_saving'], '.1%')} over "
         f"{o['scenarios_in_mean']} scenarios (the paper's table: {o['paper_mean_saving_from_table']:.1%}, "
         f"its text: about {o['paper_saving_in_text']:.0%}).",
+        "",
+        "## Ablation: each technique's part (R task rules, S spatial checks, C caching)",
+        "",
+        "Time to the first valid plan, median (min–max) over seeds, and planner calls; "
+        "× full is the mode's median over full mode's (≥: the mode has runs that hit their limit).",
+        "",
+        ablation_table(data),
         "",
         "## Work per run (medians)",
         "",
@@ -183,12 +233,13 @@ def write_plot(data: dict[str, Any], path: Path) -> Path:
 
 def _bars(ax: Any, data: dict[str, Any]) -> None:
     names = list(data["scenarios"])
-    width = 0.18
-    for k, m in enumerate(MODE_ORDER):
+    shown = [m for m in MODE_ORDER if any(m in modes for modes in data["scenarios"].values())]
+    width = 0.8 / (len(shown) + 1)
+    for k, m in enumerate(shown):
         xs, med, lo, hi = _series(data, names, m)
         if not xs:
             continue
-        offset = (k - 1) * width
+        offset = (k - len(shown) / 2) * width
         ax.bar([x + offset for x in xs], med, width, color=COLOURS[m], label=f"{m} (ours)")
         ax.errorbar([x + offset for x in xs], med, yerr=[lo, hi], fmt="none", ecolor="black", capsize=2)
     paper = data.get("paper", {})
@@ -196,7 +247,7 @@ def _bars(ax: Any, data: dict[str, Any]) -> None:
         pts = [(i, paper[n][key]) for i, n in enumerate(names) if paper.get(n, {}).get(key)]
         if pts:
             ax.scatter(
-                [i + 2 * width for i, _ in pts],
+                [i + (len(shown) / 2) * width for i, _ in pts],
                 [v for _, v in pts],
                 marker=marker,
                 facecolors="none",
@@ -209,7 +260,7 @@ def _bars(ax: Any, data: dict[str, Any]) -> None:
     low, high = ax.get_ylim()
     ax.set_ylim(min(low, high / 100), high * 1.5)
     ax.set_ylabel("time to first valid plan [s]")
-    ax.set_title("Table II: with vs without spatial checks and caching")
+    ax.set_title("Table II and its ablation: time to the first valid plan")
     ax.legend(fontsize=8)
 
 

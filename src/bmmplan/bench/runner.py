@@ -1,10 +1,12 @@
-"""The Table II benchmark: full vs baseline vs oracle on the same scenarios and seeds, in one run.
+"""The Table II benchmark and its ablation: every mode on the same scenarios and seeds, in one run.
 
 For every scenario and seed the runner searches in full mode, then plans full
-mode's final assignment in oracle mode, then searches in baseline mode, and
-checks every plan with the independent validator. A plan the validator rejects
-counts as not solved. Runs are interleaved by seed, so a change of machine load
-during the benchmark touches every mode alike.
+mode's final assignment in oracle mode, then searches in each ablation mode
+(no-spatial, no-caching, no-rules, baseline; see
+:class:`~bmmplan.search_setup.Techniques`), and checks every plan with the
+independent validator. A plan the validator rejects counts as not solved. Runs
+are interleaved by seed, so a change of machine load during the benchmark
+touches every mode alike.
 """
 
 from __future__ import annotations
@@ -30,7 +32,9 @@ from bmmplan.validation import validate
 
 logger = logging.getLogger(__name__)
 
-MODES = (Mode.FULL, Mode.ORACLE, Mode.BASELINE)  # the order of the runs of one seed
+# the order of the runs of one seed
+MODES = (Mode.FULL, Mode.ORACLE, Mode.NO_SPATIAL, Mode.NO_CACHING, Mode.NO_RULES, Mode.BASELINE)
+ABLATIONS = frozenset(MODES) - {Mode.FULL, Mode.ORACLE}  # modes that run under the ablation limit
 MAX_VIOLATIONS = 5  # violation messages kept per run
 
 
@@ -50,8 +54,8 @@ class BenchSettings:
         scenarios: built-in scenario names (empty: every built-in scenario).
         seeds: number of seeds, 0 .. seeds - 1, the same for every mode.
         time_limit: t_max of full and oracle runs [s].
-        baseline_time_limit: t_max of baseline runs [s], large so that the
-            baseline finishes where it can.
+        baseline_time_limit: t_max of the ablation runs (baseline, no-spatial,
+            no-caching, no-rules) [s], large so that they finish where they can.
         use_capability_map: full and oracle query the capability maps.
         modes: the modes to run; oracle needs full (it plans full's assignment).
 
@@ -78,7 +82,7 @@ class BenchSettings:
 
     def limit(self, mode: Mode) -> float:
         """The time limit of a mode [s]."""
-        return self.baseline_time_limit if mode is Mode.BASELINE else self.time_limit
+        return self.baseline_time_limit if mode in ABLATIONS else self.time_limit
 
     def names(self) -> tuple[str, ...]:
         """The scenarios to run.
@@ -98,7 +102,7 @@ class RunRecord:
 
     Attributes:
         scenario: the scenario's name.
-        mode: ``full``, ``baseline`` or ``oracle``.
+        mode: the mode's name (``full``, ``oracle``, ``baseline``, ``no-spatial``, ...).
         seed: the search's seed.
         outcome: solved (a valid plan), invalid or unsolved.
         time_s: time to the first valid plan on the search's clock [s]; the

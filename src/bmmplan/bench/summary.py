@@ -3,8 +3,9 @@
 The layout of ``bench.json``::
 
     {"format": "bmmplan-bench/1", "machine": {...}, "settings": {...},
-     "scenarios": {NAME: {"full": MODE, "baseline": MODE, "oracle": MODE}},
-     "ratios": {NAME: {"full/baseline": RATIO, "full/oracle": RATIO}},
+     "scenarios": {NAME: {"full": MODE, "oracle": MODE, "no-spatial": MODE, ..., "baseline": MODE}},
+     "ratios": {NAME: {"full/baseline": RATIO, "full/oracle": RATIO, ...,
+                       "baseline/full": FACTOR, "no-spatial/full": FACTOR, ...}},
      "paper": {NAME: {"task": ..., "with_s": ..., "without_s": ...}},
      "overall": {...}, "runs": [RUN, ...], "scaling": {...}}
 
@@ -13,7 +14,10 @@ MODE holds ``time_s_median`` (``_min``, ``_max``), ``planner_calls_median``,
 valid plan), ``invalid`` (plans the validator rejected) and ``runs``. A run that
 did not solve counts with its time limit; a ratio whose denominator has such
 runs is an upper bound (``bound: "upper"``), and one whose numerator has them
-is not given.
+is not given. RATIO and FACTOR hold ``time`` and ``planner_calls``, each a
+``{"value", "bound"}``: ``full/X`` is full mode's share of mode X (as the paper's
+table reads), ``X/full`` how many times full mode's median X takes (a lower
+bound, ``bound: "lower"``, where X has runs that did not solve).
 """
 
 from __future__ import annotations
@@ -80,15 +84,27 @@ def ratio(num: dict[str, Any], den: dict[str, Any], key: str) -> dict[str, Any]:
     return {"value": a / b, "bound": "upper" if den["solved"] < 1 else "exact"}
 
 
+def factor(mode: dict[str, Any], full: dict[str, Any], key: str) -> dict[str, Any]:
+    """``mode[key] / full[key]``: how many times full mode's median a mode takes.
+
+    A lower bound where the mode has runs that hit their limit (they count with
+    it); not given where full mode has such runs.
+    """
+    a, b = mode.get(key), full.get(key)
+    if a is None or b is None or b == 0 or full["solved"] < 1:
+        return {"value": None, "bound": "none", "why": "full mode has unsolved runs or no data"}
+    return {"value": a / b, "bound": "lower" if mode["solved"] < 1 else "exact"}
+
+
 def scenario_ratios(modes: dict[str, dict[str, Any]]) -> dict[str, Any]:
-    """full/baseline and full/oracle for time and planner calls."""
+    """full/X and X/full for every other mode X, for time and planner calls."""
     out: dict[str, Any] = {}
-    for other in ("baseline", "oracle"):
-        if "full" in modes and other in modes:
-            out[f"full/{other}"] = {
-                "time": ratio(modes["full"], modes[other], "time_s_median"),
-                "planner_calls": ratio(modes["full"], modes[other], "planner_calls_median"),
-            }
+    if "full" not in modes:
+        return out
+    keys = {"time": "time_s_median", "planner_calls": "planner_calls_median"}
+    for other in (m for m in modes if m != "full"):
+        out[f"full/{other}"] = {k: ratio(modes["full"], modes[other], v) for k, v in keys.items()}
+        out[f"{other}/full"] = {k: factor(modes[other], modes["full"], v) for k, v in keys.items()}
     return out
 
 

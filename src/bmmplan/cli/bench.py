@@ -33,7 +33,9 @@ def _sizes(text: str) -> tuple[int, ...]:
 
 
 def _modes(text: str) -> tuple[str, ...]:
-    known = ("full", "baseline", "oracle")
+    from bmmplan.search_setup import Mode
+
+    known = tuple(m.value for m in Mode)
     modes = _names(text)
     bad = [m for m in modes if m not in known]
     if bad or not modes:
@@ -55,11 +57,19 @@ def bench(
         float, typer.Option("--time-limit", help="t_max of full and oracle, in seconds.")
     ] = 60.0,
     baseline_time_limit: Annotated[
-        float, typer.Option("--baseline-time-limit", help="t_max of the baseline, in seconds.")
+        float,
+        typer.Option(
+            "--baseline-time-limit",
+            help="t_max of the ablation modes (no-spatial, no-caching, no-rules, baseline), in seconds.",
+        ),
     ] = 300.0,
-    modes: Annotated[str, typer.Option("--modes", help="Modes to run (oracle needs full).")] = (
-        "full,baseline,oracle"
-    ),
+    modes: Annotated[
+        str,
+        typer.Option(
+            "--modes",
+            help="Modes to run: full, oracle (needs full), no-spatial, no-caching, no-rules, baseline.",
+        ),
+    ] = "full,oracle,no-spatial,no-caching,no-rules,baseline",
     capmap: Annotated[
         bool, typer.Option("--capmap/--no-capmap", help="Full and oracle query the capability maps.")
     ] = True,
@@ -72,7 +82,8 @@ def bench(
         float, typer.Option("--scaling-time-limit", help="t_max of each scaling size, in seconds.")
     ] = 600.0,
 ) -> None:
-    """Benchmark full vs baseline vs oracle (the paper's Table II), and optionally the scaling."""
+    """Benchmark full mode against oracle, baseline and one ablation per technique (the paper's
+    Table II), and optionally the scaling."""
     from bmmplan.bench.suite import run_suite
 
     try:
@@ -154,16 +165,16 @@ def _summary(data: dict[str, Any], out: Path) -> None:
 
     if data["scenarios"]:
         table = Table(title="time to the first valid plan: median (min-max) over seeds")
-        for col in ("scenario", "mode", "time [s]", "solved", "planner calls", "IK calls", "vs full"):
+        for col in ("scenario", "mode", "time [s]", "solved", "planner calls", "IK calls", "time / full"):
             table.add_column(escape(col), justify="left" if col in ("scenario", "mode") else "right")
         for name, modes in data["scenarios"].items():
             for m in (x for x in MODE_ORDER if x in modes):
                 s = modes[m]
-                r = data["ratios"][name].get(f"full/{m}", {}).get("time", {})
+                r = data["ratios"][name].get(f"{m}/full", {}).get("time", {})
                 ratio = (
                     ""
                     if r.get("value") is None
-                    else ("<= " if r["bound"] == "upper" else "") + f"{r['value']:.3f}"
+                    else (">= " if r["bound"] == "lower" else "") + f"{r['value']:.1f}x"
                 )
                 table.add_row(
                     name,

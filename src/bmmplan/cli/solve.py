@@ -32,6 +32,9 @@ class ModeChoice(enum.StrEnum):
     """Search modes offered on the command line."""
 
     full = "full"
+    no_spatial = "no-spatial"
+    no_caching = "no-caching"
+    no_rules = "no-rules"
     baseline = "baseline"
 
 
@@ -57,7 +60,13 @@ def solve(
     ] = 60.0,
     mode: Annotated[
         ModeChoice,
-        typer.Option("--mode", help="full: the paper's method; baseline: no spatial checks, no caching."),
+        typer.Option(
+            "--mode",
+            help=(
+                "full: the paper's method (task rules, spatial checks, caching); no-spatial, "
+                "no-caching, no-rules: full without that technique; baseline: none of the three."
+            ),
+        ),
     ] = ModeChoice.full,
     improve: Annotated[
         float,

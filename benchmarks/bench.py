@@ -1,4 +1,4 @@
-"""The paper's Table II (full vs baseline vs oracle) and the scaling benchmark: the harness of ``bmmplan bench``.
+"""The paper's Table II with its ablation (every mode) and the scaling benchmark: the harness of ``bmmplan bench``.
 
 Runs the same :func:`bmmplan.bench.suite.run_suite` as the command, writes
 ``bench.json``, ``bench.md`` and ``bench.png`` into ``--out`` and prints a short

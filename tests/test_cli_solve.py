@@ -70,3 +70,13 @@ def test_bad_input_exits_2_with_one_message(tmp_path: Path) -> None:
         assert out.exit_code == 2, (args, out.output)
         assert needle in out.output.replace("\n", ""), (args, out.output)
         assert "Traceback" not in out.output
+
+
+def test_solve_takes_every_ablation_mode(tmp_path: Path) -> None:
+    """--mode no-rules solves and records its mode; an unknown mode exits 2 naming the choices."""
+    out = runner.invoke(app, ["solve", "--mode", "no-rules", "--out", str(tmp_path), "--no-viz"])
+    assert out.exit_code == 0, out.output
+    assert "mode no-rules" in out.output
+    assert json.loads((tmp_path / "solution.json").read_text())["mode"] == "no-rules"
+    bad = runner.invoke(app, ["solve", "--mode", "fastest", "--out", str(tmp_path / "x"), "--no-viz"])
+    assert bad.exit_code == 2 and "no-caching" in bad.output and "Traceback" not in bad.output

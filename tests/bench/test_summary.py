@@ -95,3 +95,20 @@ def test_report_files_are_written_and_show_the_paper(tmp_path: Path) -> None:
     text = paths[1].read_text()
     assert "32.3" in text and "479.7" in text and "Task 1" in text and "2 cores" in text
     assert paths[2].read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
+
+
+def test_each_mode_has_its_ratio_to_full_and_a_row_in_the_ablation_table() -> None:
+    """X/full is the mode's median over full's; a lower bound (≥) where the mode hit its limit."""
+    records = list(_result(baseline_unsolved=True).records)
+    for seed, t in enumerate([10.0, 20.0, 30.0]):
+        records.append(_run("long_part", "no-spatial", seed, t))
+    data = bench_summary(BenchResult(BenchSettings(scenarios=("long_part",)), tuple(records), 99.0), MACHINE)
+    ratios = data["ratios"]["long_part"]
+    assert ratios["no-spatial/full"]["time"] == {"value": pytest.approx(10.0), "bound": "exact"}
+    assert ratios["full/no-spatial"]["time"]["value"] == pytest.approx(0.1)
+    assert ratios["baseline/full"]["time"] == {"value": pytest.approx(15.0), "bound": "lower"}
+    assert ratios["no-spatial/full"]["planner_calls"]["value"] == pytest.approx(1.0)
+    text = markdown(data)
+    assert "| long_part | no-spatial | R · C | 20.00 (10.00–30.00) | 10.0× |" in text
+    assert "| long_part | baseline | · · · | ≥ 30.00 (20.00–300.00) | ≥ 15.0× |" in text
+    assert "| 2 / 3 |" in text  # the baseline's valid plans

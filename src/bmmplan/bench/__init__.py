@@ -1,4 +1,4 @@
-"""Benchmarks: the paper's Table II (full vs baseline vs oracle), scaling, and their report.
+"""Benchmarks: the paper's Table II and its ablation (every search mode), scaling, and their report.
 
 ``run_bench`` runs every scenario, seed and mode and validates each plan;
 ``bench_summary`` turns the runs into the ``bench.json`` data; ``run_scaling``

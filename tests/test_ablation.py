@@ -163,3 +163,18 @@ def test_the_baseline_finds_a_broken_rule_only_after_planning_the_motion(
     assert "after its motion was planned" in node.reason.detail
     assert search.parts.motion.stats.keyframe_checks >= 2  # the drill's goal was drawn too
     assert result.stats["p2p_calls"] >= 3  # both approaches, then at least the drill's carry
+
+
+def test_a_check_that_cannot_be_posed_for_a_breaking_node_fails_it(robot: Robot) -> None:
+    """long_part holds the part still while the base moves: with an arms-only set (the type/count rule's
+    case) that path cannot even be posed; without rules the node fails on the rule, and the search goes on."""
+    long_part = load_problem(scenario_path("long_part"))
+    search = _search(long_part, robot, Mode.NO_RULES)
+    result = search.run()
+    assert result.plan is not None
+    found = [
+        n.reason for n in _nodes(result, search) if n.reason and "after its spatial check" in n.reason.detail
+    ]
+    assert any(r.rule is Rule.TYPE_COUNT and "moves the base while holding" in r.detail for r in found)
+    report = validate(solution_dict(result, long_part, robot, "no-rules", 0), long_part, robot=robot)
+    assert report.valid, [str(v) for v in report.violations]

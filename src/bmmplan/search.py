@@ -26,6 +26,7 @@ from bmmplan.assignment.heuristics import task_rule
 from bmmplan.assignment.node import Node, PruneReason, Rule
 from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.tree import AssignmentTree, BranchStatus, found_when_checked
+from bmmplan.errors import BmmplanError
 from bmmplan.motion.window import WindowPlan
 from bmmplan.plan import Plan
 from bmmplan.problem.model import Problem
@@ -306,12 +307,16 @@ class TwoLayerSearch:
         if broken is None:
             return self.parts.motion.plan(nodes, state, deadline)
         k, reason = broken
-        wp = self.parts.motion.plan(nodes[: k + 1], state, deadline)
-        if not wp.ok:
+        try:
+            wp: WindowPlan | None = self.parts.motion.plan(nodes[: k + 1], state, deadline)
+        except BmmplanError:  # the breaking node's goal cannot even be posed (see AssignmentTree)
+            wp = None
+        if wp is not None and not wp.ok:
             return wp
         self.parts.motion.stats.windows_failed += 1
         why = found_when_checked(reason, "its motion was planned")
-        return WindowPlan(False, wp.segments, wp.end_state, nodes[k].task, str(why))
+        segments, end = (wp.segments, wp.end_state) if wp is not None else ((), state)
+        return WindowPlan(False, segments, end, nodes[k].task, str(why))
 
 
 def _first_broken(problem: Problem, nodes: tuple[Node, ...]) -> tuple[int, PruneReason] | None:

@@ -27,6 +27,7 @@ from bmmplan.assignment.node import KeyFrames, Node, NodeStatus, PruneReason, Ru
 from bmmplan.assignment.spatial import SpatialChecker, symbolic_keyframes
 from bmmplan.assignment.state import WorldState
 from bmmplan.assignment.transition import advance
+from bmmplan.errors import BmmplanError
 from bmmplan.problem.model import Problem
 from bmmplan.problem.windows import Window
 from bmmplan.robot.agents import AgentSet
@@ -180,20 +181,30 @@ class AssignmentTree:
         return child
 
     def _settle(self, node: Node) -> bool:
-        """Run a reached node's spatial check, if it has not run; False when it prunes."""
+        """Run a reached node's spatial check, if it has not run; False when it prunes.
+
+        Without task rules, a node that breaks one fails here, after its check; a
+        check that cannot even be posed for such a node (a held-still path that
+        moves the base, for a set without it) fails it too.
+        """
         if node.task is None or node.keyframes is not None or self.spatial is None:
             return True
         assert node.agent_set is not None and node.parent is not None
         task = self.problem.network.task(node.task)
-        outcome = self.spatial.check(task, node.agent_set, node.parent.state)
-        if outcome.keyframes is None:
+        broken = None if self.task_rules else task_rule(self.problem, task, node.agent_set, node.parent.state)
+        try:
+            outcome = self.spatial.check(task, node.agent_set, node.parent.state)
+        except BmmplanError:
+            if broken is None:
+                raise
+            outcome = None
+        if outcome is not None and outcome.keyframes is None:
             self._prune(node, outcome.reason)
             return False
-        if not self.task_rules:  # the rules were not asked at birth: the node fails now
-            broken = task_rule(self.problem, task, node.agent_set, node.parent.state)
-            if broken is not None:
-                self._prune(node, found_when_checked(broken, "its spatial check"))
-                return False
+        if broken is not None:
+            self._prune(node, found_when_checked(broken, "its spatial check"))
+            return False
+        assert outcome is not None
         self._admit(node, outcome.keyframes)
         return True
 

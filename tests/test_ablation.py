@@ -56,6 +56,7 @@ def test_every_ablation_mode_finds_a_valid_plan(two_picks: Problem, robot: Robot
     """Each ablation solves the two picks with a plan the independent validator accepts."""
     result = _search(two_picks, robot, mode).run()
     assert result.plan is not None, result.report
+    assert result.first_plan_cpu_s is not None and 0 < result.first_plan_cpu_s <= result.cpu_s
     report = validate(solution_dict(result, two_picks, robot, mode.value, 0), two_picks, robot=robot)
     assert report.valid, [str(v) for v in report.violations]
 

@@ -51,29 +51,38 @@ class _Loop:
     """Where the search stands: each window's tree and branch, and what it found.
 
     Attributes:
+        t0: when the search started, ``time.perf_counter()`` [s].
+        cpu0: the process's CPU time then, ``time.process_time()`` [s].
+        deadline: ``time.perf_counter()`` value at which the search stops.
         trees: each window's assignment tree (``None``: not built yet).
         leaves: each window's current branch, by its last node.
         window: the window being assigned (0-based).
         round_start: index in ``Components.trees_built`` of this round's first tree.
         best: the plan of least execution time so far.
         first_time: when the first plan was found [s from the start].
+        first_cpu: the CPU time the search had spent then [s].
         plans: complete plans found.
         status: how the search ends, when it does.
     """
 
+    t0: float
+    cpu0: float
+    deadline: float
     trees: list[AssignmentTree | None]
     leaves: list[Node | None]
     window: int = 0
     round_start: int = 0
     best: Plan | None = None
     first_time: float | None = None
+    first_cpu: float | None = None
     plans: int = 0
     status: SearchStatus = SearchStatus.INFEASIBLE
 
     @staticmethod
-    def start(n: int) -> _Loop:
-        """Nothing built yet for ``n`` windows."""
-        return _Loop([None] * n, [None] * n)
+    def start(n: int, time_limit: float) -> _Loop:
+        """Nothing built yet for ``n`` windows; the clocks start now."""
+        t0 = time.perf_counter()
+        return _Loop(t0, time.process_time(), t0 + time_limit, [None] * n, [None] * n)
 
     def clear_from(self, j: int) -> None:
         """Forget the trees and branches of windows j and later (their start changes)."""
@@ -118,23 +127,21 @@ class TwoLayerSearch:
 
     def run(self) -> SearchResult:
         """Search until a plan is found and improved, the trees are exhausted or time runs out."""
-        t0 = time.perf_counter()
-        deadline = t0 + self.settings.time_limit
-        loop = _Loop.start(len(self.windows))
-        while self._step(loop, t0, deadline):
+        loop = _Loop.start(len(self.windows), self.settings.time_limit)
+        while self._step(loop):
             pass
-        return self._result(loop, time.perf_counter() - t0)
+        return self._result(loop, time.perf_counter() - loop.t0)
 
-    def _step(self, loop: _Loop, t0: float, deadline: float) -> bool:
+    def _step(self, loop: _Loop) -> bool:
         """One move of ``SelectNextTree``; False when the search ends."""
         now = time.perf_counter()
-        if now > deadline:
+        if now > loop.deadline:
             loop.status = SearchStatus.TIMEOUT
             return False
-        if loop.first_time is not None and now - t0 > loop.first_time + self.settings.improve_time:
+        if loop.first_time is not None and now - loop.t0 > loop.first_time + self.settings.improve_time:
             return False
         i = loop.window
-        res = self._tree(loop).next_branch(deadline)
+        res = self._tree(loop).next_branch(loop.deadline)
         if res.status is BranchStatus.TIMEOUT:
             loop.status = SearchStatus.TIMEOUT
             return False
@@ -146,7 +153,7 @@ class TwoLayerSearch:
         if i < len(self.windows) - 1:
             loop.window += 1
             return True
-        return self._try_assignment(loop, t0, deadline)
+        return self._try_assignment(loop)
 
     def _tree(self, loop: _Loop) -> AssignmentTree:
         """The current window's tree, built when first needed."""
@@ -186,16 +193,17 @@ class TwoLayerSearch:
         )
         return True
 
-    def _try_assignment(self, loop: _Loop, t0: float, deadline: float) -> bool:
+    def _try_assignment(self, loop: _Loop) -> bool:
         """Plan a complete assignment's motion; False when the search ends."""
         n = len(self.windows)
-        outcome = self._plan_motion(loop.leaves, deadline)
+        outcome = self._plan_motion(loop.leaves, loop.deadline)
         if isinstance(outcome, Plan):
             loop.plans += 1
             if loop.best is None or outcome.cost < loop.best.cost:
                 loop.best = outcome
             if loop.first_time is None:
-                loop.first_time = time.perf_counter() - t0
+                loop.first_time = time.perf_counter() - loop.t0
+                loop.first_cpu = time.process_time() - loop.cpu0
             self.progress(
                 ProgressEvent("plan", n - 1, self.parts.branches(), self._planner_calls(), outcome.cost)
             )
@@ -204,7 +212,7 @@ class TwoLayerSearch:
                 return False
             self._prune(loop, _MotionFailure(n - 1, None, "explored (a plan was found)"))
             return True
-        if time.perf_counter() > deadline:
+        if time.perf_counter() > loop.deadline:
             loop.status = SearchStatus.SOLVED if loop.best else SearchStatus.TIMEOUT
             return False
         self._prune(loop, outcome)
@@ -238,6 +246,8 @@ class TwoLayerSearch:
             tuple(t for t in loop.trees if t is not None),
             tuple(self.windows),
             report,
+            loop.first_cpu,
+            time.process_time() - loop.cpu0,
         )
 
     def _restart(self, round_start: int) -> bool:

@@ -79,6 +79,9 @@ class SearchResult:
         trees: each window's assignment tree as the search left it.
         windows: the temporal windows.
         report: for a failed search, why.
+        first_plan_cpu_s: the process's CPU time spent by then [s] (a measure
+            that other processes on a busy machine do not inflate).
+        cpu_s: the search's CPU time [s].
     """
 
     status: SearchStatus
@@ -90,6 +93,8 @@ class SearchResult:
     trees: tuple[AssignmentTree, ...]
     windows: tuple[Window, ...]
     report: InfeasibilityReport | None = None
+    first_plan_cpu_s: float | None = None
+    cpu_s: float = 0.0
 
     @property
     def solved(self) -> bool:

@@ -29,6 +29,7 @@ def _run(scenario: str, mode: str, seed: int, time_s: float, outcome: Outcome = 
         assignment=(("pick", "left"),),
         violations=("collision at 1.000 s: left_link_5 hits table",) if outcome is Outcome.INVALID else (),
         counts={"planner_calls": 10 * (seed + 1), "ik_calls": 5, "p2p_failed": 0},
+        cpu_s=(time_s if outcome is Outcome.SOLVED else limit) / 2,
     )
 
 
@@ -108,7 +109,15 @@ def test_each_mode_has_its_ratio_to_full_and_a_row_in_the_ablation_table() -> No
     assert ratios["full/no-spatial"]["time"]["value"] == pytest.approx(0.1)
     assert ratios["baseline/full"]["time"] == {"value": pytest.approx(15.0), "bound": "lower"}
     assert ratios["no-spatial/full"]["planner_calls"]["value"] == pytest.approx(1.0)
+    assert ratios["no-spatial/full"]["cpu"] == {"value": pytest.approx(10.0), "bound": "exact"}
+    assert data["scenarios"]["long_part"]["baseline"]["cpu_s_max"] == 150.0
     text = markdown(data)
-    assert "| long_part | no-spatial | R · C | 20.00 (10.00–30.00) | 10.0× |" in text
-    assert "| long_part | baseline | · · · | ≥ 30.00 (20.00–300.00) | ≥ 15.0× |" in text
+    assert (
+        "| long_part | no-spatial | R · C | 20.00 (10.00–30.00) | 10.0× | 10.00 (5.00–15.00) | 10.0× |"
+        in text
+    )
+    assert (
+        "| long_part | baseline | · · · | ≥ 30.00 (20.00–300.00) | ≥ 15.0× | 15.00 (10.00–150.00) | ≥ 15.0× |"
+        in text
+    )
     assert "| 2 / 3 |" in text  # the baseline's valid plans

@@ -82,8 +82,9 @@ def _factor(entry: dict[str, Any] | None) -> str:
 def ablation_table(data: dict[str, Any]) -> str:
     """One row per scenario and mode: time and planner calls, each against full mode, and valid plans."""
     lines = [
-        "| scenario | mode | techniques | time [s] | × full | planner calls | × full | valid plans |",
-        "|---|---|---|---:|---:|---:|---:|:---:|",
+        "| scenario | mode | techniques | time [s] | × full | CPU [s] | × full | planner calls | × full "
+        "| valid plans |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|:---:|",
     ]
     for name, modes in data["scenarios"].items():
         ratios = data["ratios"].get(name, {})
@@ -92,10 +93,12 @@ def ablation_table(data: dict[str, Any]) -> str:
             against = ratios.get(f"{m}/full", {})
             calls = f"{_num(s['planner_calls_median'], '.0f')} ({s['planner_calls_min']}–{s['planner_calls_max']})"
             valid = round(s["solved"] * s["runs"])
+            cpu = f"{_num(s.get('cpu_s_median'))} ({_num(s.get('cpu_s_min'))}–{_num(s.get('cpu_s_max'))})"
+            cells = [_range(s), "time", cpu, "cpu", calls, "planner_calls"]
+            for k in (1, 3, 5):
+                cells[k] = "1" if m == "full" else _factor(against.get(cells[k]))
             lines.append(
-                f"| {name} | {m} | {TECHNIQUES.get(m, '')} | {_range(s)} "
-                f"| {'1' if m == 'full' else _factor(against.get('time'))} | {calls} "
-                f"| {'1' if m == 'full' else _factor(against.get('planner_calls'))} | {valid} / {s['runs']} |"
+                f"| {name} | {m} | {TECHNIQUES.get(m, '')} | {' | '.join(cells)} | {valid} / {s['runs']} |"
             )
     return "\n".join(lines)
 
@@ -196,8 +199,9 @@ def _table_ii_section(data: dict[str, Any]) -> list[str]:
         "",
         "## Ablation: each technique's part (R task rules, S spatial checks, C caching)",
         "",
-        "Time to the first valid plan, median (min–max) over seeds, and planner calls; "
-        "× full is the mode's median over full mode's (≥: the mode has runs that hit their limit).",
+        "Time (the search's wall clock) and CPU time to the first valid plan, median (min–max) over "
+        "seeds, and planner calls; × full is the mode's median over full mode's (≥: the mode has runs "
+        "that hit their limit).",
         "",
         ablation_table(data),
         "",

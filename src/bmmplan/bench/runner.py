@@ -116,6 +116,9 @@ class RunRecord:
         assignment: (task, agent set) pairs of the plan, sorted by task.
         violations: the first violation messages of an invalid plan.
         counts: planner calls, IK calls and the other counts of the search.
+        cpu_s: the search's CPU time to the first valid plan [s] (other processes
+            on a busy machine inflate ``time_s``, not this); its whole CPU time
+            when the run did not solve.
     """
 
     scenario: str
@@ -132,6 +135,7 @@ class RunRecord:
     assignment: tuple[tuple[str, str], ...]
     violations: tuple[str, ...]
     counts: dict[str, int] = field(default_factory=dict)
+    cpu_s: float = 0.0
 
     @property
     def solved(self) -> bool:
@@ -245,6 +249,9 @@ def _record(
         assignment=pairs,
         violations=violations[:MAX_VIOLATIONS],
         counts={k: int(result.stats.get(k, 0)) for k in COUNT_KEYS},
+        cpu_s=float(result.first_plan_cpu_s)
+        if solved and result.first_plan_cpu_s is not None
+        else result.cpu_s,
     )
 
 

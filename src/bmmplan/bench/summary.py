@@ -9,13 +9,14 @@ The layout of ``bench.json``::
      "paper": {NAME: {"task": ..., "with_s": ..., "without_s": ...}},
      "overall": {...}, "runs": [RUN, ...], "scaling": {...}}
 
-MODE holds ``time_s_median`` (``_min``, ``_max``), ``planner_calls_median``,
+MODE holds ``time_s_median`` (``_min``, ``_max``), ``cpu_s_median`` (the same, of
+CPU time), ``planner_calls_median``,
 ``ik_calls_median``, ``cost_s_median``, ``solved`` (the fraction of seeds with a
 valid plan), ``invalid`` (plans the validator rejected) and ``runs``. A run that
 did not solve counts with its time limit; a ratio whose denominator has such
 runs is an upper bound (``bound: "upper"``), and one whose numerator has them
 is not given. RATIO and FACTOR hold ``time`` and ``planner_calls``, each a
-``{"value", "bound"}``: ``full/X`` is full mode's share of mode X (as the paper's
+``{"value", "bound"}`` (and ``cpu``, the same for CPU time): ``full/X`` is full mode's share of mode X (as the paper's
 table reads), ``X/full`` how many times full mode's median X takes (a lower
 bound, ``bound: "lower"``, where X has runs that did not solve).
 """
@@ -61,6 +62,9 @@ def mode_summary(runs: Sequence[RunRecord]) -> dict[str, Any]:
         "time_s_median": _median(times),
         "time_s_min": min(times, default=None),
         "time_s_max": max(times, default=None),
+        "cpu_s_median": _median([r.cpu_s for r in runs]),
+        "cpu_s_min": min((r.cpu_s for r in runs), default=None),
+        "cpu_s_max": max((r.cpu_s for r in runs), default=None),
         "setup_s_median": _median([r.setup_s for r in runs]),
         "planner_calls_median": _median([r.counts.get("planner_calls", 0) for r in runs]),
         "planner_calls_min": min((r.counts.get("planner_calls", 0) for r in runs), default=None),
@@ -101,7 +105,7 @@ def scenario_ratios(modes: dict[str, dict[str, Any]]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     if "full" not in modes:
         return out
-    keys = {"time": "time_s_median", "planner_calls": "planner_calls_median"}
+    keys = {"time": "time_s_median", "cpu": "cpu_s_median", "planner_calls": "planner_calls_median"}
     for other in (m for m in modes if m != "full"):
         out[f"full/{other}"] = {k: ratio(modes["full"], modes[other], v) for k, v in keys.items()}
         out[f"{other}/full"] = {k: factor(modes[other], modes["full"], v) for k, v in keys.items()}

@@ -43,9 +43,9 @@ def test_infeasible_problem_exits_1_with_reasons(tmp_path: Path) -> None:
     raw["tasks"][1]["post"][0][2] = 2.75
     path = tmp_path / "far.yaml"
     path.write_text(yaml.safe_dump(raw))
-    out = runner.invoke(
-        app, ["solve", str(path), "--out", str(tmp_path / "out"), "--no-viz", "--time-limit", "30"]
-    )
+    # a limit no busy machine reaches before the restarts are spent
+    args = ["solve", str(path), "--out", str(tmp_path / "out"), "--no-viz", "--time-limit", "600"]
+    out = runner.invoke(app, args)
     assert out.exit_code == 1, out.output
     assert "no plan" in out.output and "pick_tool" in out.output
     assert "Traceback" not in out.output

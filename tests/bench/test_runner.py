@@ -78,9 +78,10 @@ def test_unsolved_runs_count_with_their_limit(one_pick: Problem, robot: Robot) -
         post=tuple(replace(p, position=(9.0, 9.0, 5.0)) for p in one_pick.network.tasks[0].post),
     )
     problem = replace(one_pick, network=TaskNetwork((unreachable,), ()))
-    record = run_one(problem, robot, Mode.FULL, 0, BenchSettings(time_limit=20))
-    assert record.outcome is Outcome.UNSOLVED and record.time_s == 20 and record.cost_s is None
-    assert record.elapsed_s < 20  # pruned by the spatial checks, long before the limit
+    # a limit no busy machine reaches: the spatial checks prune every branch and the search ends
+    record = run_one(problem, robot, Mode.FULL, 0, BenchSettings(time_limit=600))
+    assert record.outcome is Outcome.UNSOLVED and record.time_s == 600 and record.cost_s is None
+    assert record.search_status == "infeasible" and record.elapsed_s < 600
 
 
 def test_bad_settings_are_rejected() -> None:

@@ -121,3 +121,11 @@ def test_each_mode_has_its_ratio_to_full_and_a_row_in_the_ablation_table() -> No
         in text
     )
     assert "| 2 / 3 |" in text  # the baseline's valid plans
+
+
+def test_the_paper_table_keeps_its_three_modes_beside_the_ablation() -> None:
+    """Table II against the paper has full, oracle and baseline columns whatever else ran."""
+    records = list(_result().records) + [_run("long_part", "no-rules", s, 3.0) for s in range(3)]
+    data = bench_summary(BenchResult(BenchSettings(scenarios=("long_part",)), tuple(records), 9.0), MACHINE)
+    row = next(line for line in markdown(data).splitlines() if line.startswith("| long_part | Task 1 |"))
+    assert row.count("|") == 12 and "100% / 100% / 100% |" in row

@@ -23,6 +23,7 @@ COLOURS = {
     "no-rules": "#8c564b",
     "baseline": "#d62728",
 }
+PAPER_MODES = ("full", "oracle", "baseline")  # the paper's Table II: with and without its techniques
 # the paper's techniques each mode uses: task rules, spatial checks, caching
 TECHNIQUES = {
     "full": "R S C",
@@ -62,8 +63,8 @@ def table_ii(data: dict[str, Any]) -> str:
         with_s, without_s = paper.get("with_s"), paper.get("without_s")
         paper_ratio = with_s / without_s if with_s and without_s else None
         ratios = data["ratios"].get(name, {})
-        cells = [_range(modes[m]) if m in modes else "—" for m in MODE_ORDER]
-        solved = " / ".join(_num(modes[m]["solved"], ".0%") if m in modes else "—" for m in MODE_ORDER)
+        cells = [_range(modes[m]) if m in modes else "—" for m in PAPER_MODES]
+        solved = " / ".join(_num(modes[m]["solved"], ".0%") if m in modes else "—" for m in PAPER_MODES)
         lines.append(
             f"| {name} | {paper.get('task', '')} | {_num(with_s, '.1f')} | {_num(without_s, '.1f')} "
             f"| {_num(paper_ratio, '.3f')} | {' | '.join(cells)} "

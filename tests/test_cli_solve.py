@@ -106,3 +106,13 @@ def test_a_plan_that_fails_validation_is_not_reported_as_solved(tmp_path: Path, 
     data = json.loads((tmp_path / "solution.json").read_text())
     assert data["status"] == "invalid" and data["validation"]["violations"][0]["time"] == 1.25
     assert not (tmp_path / "trajectory.csv").exists()
+
+
+def test_solve_takes_every_ablation_mode(tmp_path: Path) -> None:
+    """--mode no-rules solves and records its mode; an unknown mode exits 2 naming the choices."""
+    out = runner.invoke(app, ["solve", "--mode", "no-rules", "--out", str(tmp_path), "--no-viz"])
+    assert out.exit_code == 0, out.output
+    assert "mode no-rules" in out.output
+    assert json.loads((tmp_path / "solution.json").read_text())["mode"] == "no-rules"
+    bad = runner.invoke(app, ["solve", "--mode", "fastest", "--out", str(tmp_path / "x"), "--no-viz"])
+    assert bad.exit_code == 2 and "no-caching" in bad.output and "Traceback" not in bad.output

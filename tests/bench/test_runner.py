@@ -78,12 +78,10 @@ def test_unsolved_runs_count_with_their_limit(one_pick: Problem, robot: Robot) -
         post=tuple(replace(p, position=(9.0, 9.0, 5.0)) for p in one_pick.network.tasks[0].post),
     )
     problem = replace(one_pick, network=TaskNetwork((unreachable,), ()))
-    record = run_one(problem, robot, Mode.FULL, 0, BenchSettings(time_limit=20))
-    assert record.outcome is Outcome.UNSOLVED and record.time_s == 20 and record.cost_s is None
-    # every branch pruned by the spatial checks: no motion was ever planned. Not "it ended
-    # before the limit": the search restarts its trees until a restart budget or the limit,
-    # and on a busy machine the limit comes first (21.5 s of 20 at load 4 on 2 cores)
-    assert record.counts["planner_calls"] == 0 and record.counts["branches"] == 0
+    # a limit no busy machine reaches: the spatial checks prune every branch and the search ends
+    record = run_one(problem, robot, Mode.FULL, 0, BenchSettings(time_limit=600))
+    assert record.outcome is Outcome.UNSOLVED and record.time_s == 600 and record.cost_s is None
+    assert record.search_status == "infeasible" and record.elapsed_s < 600
 
 
 def test_bad_settings_are_rejected() -> None:

@@ -6,7 +6,10 @@ tried first (the branch-guiding heuristic). Each child is pruned at birth by
 the task-constraint rules; its spatial check runs when the search first reaches
 it, so siblings after the first feasible one cost nothing unless the search
 backs up to them. The order in which branches are found is the same as with
-checks at birth. A pruned node keeps its reason.
+checks at birth. A pruned node keeps its reason. Without task rules (an
+ablation) a node that breaks one is kept at birth and pruned after its spatial
+check instead; a node whose motion failed is never returned again, nor is
+anything below it.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from dataclasses import dataclass, field
 from bmmplan.assignment.heuristics import task_rule
 from bmmplan.assignment.node import Node, NodeStatus, PruneReason, Rule
 from bmmplan.assignment.spatial import SpatialChecker, symbolic_keyframes
+from bmmplan.errors import BmmplanError
 from bmmplan.problem.model import Problem
 from bmmplan.problem.windows import Window
 from bmmplan.robot.agents import AgentSet
@@ -80,6 +84,7 @@ class AssignmentTree:
         start: WorldState,
         spatial: SpatialChecker | None,
         restrict: Mapping[str, str] | None = None,
+        task_rules: bool = True,
     ) -> None:
         """Build the tree; nothing is expanded yet.
 
@@ -90,6 +95,8 @@ class AssignmentTree:
             start: the world when the window starts.
             spatial: the spatial check, or ``None`` to prune by task rules only (baseline).
             restrict: task name -> agent-set name, to plan one given assignment (oracle).
+            task_rules: prune by the task-constraint rules at birth; ``False``: after
+                the spatial check (without one, the search checks them after motion).
         """
         self.problem = problem
         self.robot = robot
@@ -97,6 +104,7 @@ class AssignmentTree:
         self.start = start
         self.spatial = spatial
         self.restrict = dict(restrict or {})
+        self.task_rules = task_rules
         self.stats = TreeStats()
         self.root = Node(0, None, None, None, start)
         self.nodes: list[Node] = [self.root]
@@ -113,7 +121,7 @@ class AssignmentTree:
             if time.perf_counter() > deadline:
                 return BranchResult(BranchStatus.TIMEOUT)
             _, _, node = heapq.heappop(self._heap)
-            if not self._settle(node, deadline):
+            if _below_failed(node) or not self._settle(node, deadline):
                 continue
             if node.depth == len(self.window.tasks):
                 node.status = NodeStatus.LEAF
@@ -123,7 +131,11 @@ class AssignmentTree:
         return BranchResult(BranchStatus.EXHAUSTED)
 
     def prune_branch(self, leaf: Node, reason: PruneReason) -> None:
-        """Mark a branch whose motion failed, so that it is never returned again."""
+        """Mark a branch whose motion failed, so that it is never returned again.
+
+        ``leaf`` may be any node of the branch (the one whose motion failed): no
+        branch through it is returned again.
+        """
         leaf.status = NodeStatus.FAILED
         leaf.reason = reason
         self.stats.pruned[reason.rule.value] += 1
@@ -162,7 +174,7 @@ class AssignmentTree:
         self.nodes.append(child)
         parent.children.append(child)
         self.stats.generated += 1
-        reason = task_rule(self.problem, task, agent_set, parent.state)
+        reason = task_rule(self.problem, task, agent_set, parent.state) if self.task_rules else None
         if reason is not None:
             self._prune(child, reason)
         elif self.spatial is None:
@@ -171,19 +183,34 @@ class AssignmentTree:
 
     def _settle(self, node: Node, deadline: float) -> bool:
         """Run a reached node's spatial check, if it has not run; False when it prunes
-        (or the deadline cut it short: the node is then left unsettled, and the search ends)."""
+        (or the deadline cut it short: the node is then left unsettled, and the search ends).
+
+        Without task rules, a node that breaks one fails here, after its check; a
+        check that cannot even be posed for such a node (a held-still path that
+        moves the base, for a set without it) fails it too.
+        """
         if node.task is None or node.keyframes is not None or self.spatial is None:
             return True
         assert node.agent_set is not None and node.parent is not None
         task = self.problem.network.task(node.task)
-        outcome = self.spatial.check(task, node.agent_set, node.parent.state, deadline)
-        if outcome.timed_out:
+        broken = None if self.task_rules else task_rule(self.problem, task, node.agent_set, node.parent.state)
+        try:
+            outcome = self.spatial.check(task, node.agent_set, node.parent.state, deadline)
+        except BmmplanError:
+            if broken is None:
+                raise
+            outcome = None
+        if outcome is not None and outcome.timed_out:
             heapq.heappush(self._heap, (-node.depth, self._seq, node))  # reached again if the search goes on
             self._seq += 1
             return False
-        if outcome.keyframes is None:
+        if outcome is not None and outcome.keyframes is None:
             self._prune(node, outcome.reason)
             return False
+        if broken is not None:
+            self._prune(node, found_when_checked(broken, "its spatial check"))
+            return False
+        assert outcome is not None
         self._admit(node, outcome.keyframes)
         return node.status is not NodeStatus.PRUNED
 
@@ -209,3 +236,18 @@ class AssignmentTree:
             self._prune(node, done)
             return
         node.keyframes, node.state = done
+
+
+def found_when_checked(reason: PruneReason, check: str) -> PruneReason:
+    """A task rule's reason, found by ``check`` rather than when the node was generated."""
+    return PruneReason(reason.rule, f"{reason.detail} (found after {check})", reason.pose, reason.pair)
+
+
+def _below_failed(node: Node) -> bool:
+    """True when the node or one above it completed a branch whose motion failed."""
+    at: Node | None = node
+    while at is not None:
+        if at.status is NodeStatus.FAILED:
+            return True
+        at = at.parent
+    return False

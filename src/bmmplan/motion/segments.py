@@ -48,6 +48,7 @@ class FailureKind(enum.Enum):
     RETREAT = "retreat"  # the retreats after a release cannot be made (the baseline)
     PATH = "path"  # a point-to-point query found no path
     DEADLINE = "deadline"  # the search's time limit cut a query short
+    RULE = "rule"  # the motion breaks a task rule, found once it was planned (no task rules)
 
 
 @dataclass(frozen=True)

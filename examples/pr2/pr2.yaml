@@ -33,6 +33,16 @@ acceleration_limits:
   world_joint_yaw: 1.0
 home:
   torso_lift_joint: 0.2
+  # the grippers open (0.5 of the URDF's 0.548 rad): the planner models a gripper as
+  # rigid, so closed fingers would sweep through every object they straddle on approach
+  l_gripper_l_finger_joint: 0.5
+  l_gripper_r_finger_joint: 0.5
+  l_gripper_l_finger_tip_joint: 0.5
+  l_gripper_r_finger_tip_joint: 0.5
+  r_gripper_l_finger_joint: 0.5
+  r_gripper_r_finger_joint: 0.5
+  r_gripper_l_finger_tip_joint: 0.5
+  r_gripper_r_finger_tip_joint: 0.5
   l_shoulder_pan_joint: 0.6
   l_shoulder_lift_joint: 0.3
   l_upper_arm_roll_joint: 1.5

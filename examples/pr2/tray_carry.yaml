@@ -4,6 +4,8 @@ description: >-
   carries a tray with both hands to the side table behind its right (both arms
   and the base).
 robot: pr2.yaml
+defaults:
+  lift: 0.1   # the open fingers reach 5 cm below the tray's edges: lift it clear of the table first
 start:
   base: [0.0, 0.0, 0.0]
 scene:

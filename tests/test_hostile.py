@@ -10,9 +10,10 @@ from __future__ import annotations
 import copy
 import math
 import os
-import resource
+import shutil
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from dataclasses import dataclass
@@ -38,9 +39,24 @@ from bmmplan.validation.plan_file import SolutionFileError, read_solution
 
 CORPUS = Path(__file__).parent / "hostile"
 BOARD = yaml.safe_load(scenario_path("attach_board").read_text())
-CLI = [sys.executable, "-c", "from bmmplan.cli import main; main()"]
 MEMORY_LIMIT = 1 << 30  # bytes of address space a run may use (1 GiB)
 CPU_LIMIT = 30  # CPU seconds a run may use: a resource limit, not a wall-clock bound
+# The child sets its limits itself, first thing, and writes its own peak resident memory
+# (VmHWM of /proc/self/status) to the file named by PEAK_FILE when it exits: the rusage of a
+# forked child also counts the memory of this (large) test process at the fork.
+LIMITED_CLI = [
+    sys.executable,
+    "-c",
+    "import atexit, os, resource\n"
+    f"resource.setrlimit(resource.RLIMIT_CPU, ({CPU_LIMIT}, {CPU_LIMIT}))\n"
+    f"resource.setrlimit(resource.RLIMIT_AS, ({MEMORY_LIMIT}, {MEMORY_LIMIT}))\n"
+    "def peak():\n"
+    "    line = next(l for l in open('/proc/self/status') if l.startswith('VmHWM:'))\n"
+    "    open(os.environ['PEAK_FILE'], 'w').write(line.split()[1])\n"
+    "atexit.register(peak)\n"
+    "from bmmplan.cli import main\n"
+    "main()",
+]
 HANG_TIMEOUT = 300.0  # wall-clock seconds: generous, only catches hangs (a busy machine must not fail a run)
 
 # file -> (field path, words of the message); the field path is "" where the file as a whole is at fault
@@ -223,14 +239,10 @@ def run_cli(*args: str) -> Run:
     The wall-clock timeout is generous: it only catches hangs.
     """
 
-    def limits() -> None:
-        resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
-        resource.setrlimit(resource.RLIMIT_CPU, (CPU_LIMIT, CPU_LIMIT))
-
+    peak_file = Path(tempfile.mkdtemp()) / "peak_kb"
     env = os.environ | {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "COLUMNS": "200"}
-    proc = subprocess.Popen(
-        [*CLI, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, preexec_fn=limits, env=env
-    )
+    env["PEAK_FILE"] = str(peak_file)
+    proc = subprocess.Popen([*LIMITED_CLI, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
     timer = threading.Timer(HANG_TIMEOUT, proc.kill)
     timer.start()
     try:
@@ -240,7 +252,9 @@ def run_cli(*args: str) -> Run:
     finally:
         timer.cancel()
     proc.returncode = os.waitstatus_to_exitcode(status)
-    return Run(proc.returncode, stderr, usage.ru_maxrss * 1024, usage.ru_utime + usage.ru_stime)
+    peak = int(peak_file.read_text()) * 1024 if peak_file.is_file() else MEMORY_LIMIT  # no report: a failure
+    shutil.rmtree(peak_file.parent, ignore_errors=True)
+    return Run(proc.returncode, stderr, peak, usage.ru_utime + usage.ru_stime)
 
 
 def assert_clean(run: Run, codes: tuple[int, ...] = (2,)) -> None:

@@ -127,7 +127,7 @@ class Robot:
         spec = load_agents_spec(path)
         dirs = package_search_path([path.parent / d for d in spec.package_dirs])
         urdf = resolve_uri(spec.urdf, path.parent, dirs)
-        if urdf is None or not urdf.is_file():
+        if urdf is None:
             raise RobotError(
                 f"URDF file {spec.urdf!r} not found (package directories: {', '.join(map(str, dirs))})",
                 source=str(path),
@@ -137,6 +137,7 @@ class Robot:
         def urdf_error(message: str, source: str = "") -> RobotError:
             return RobotError(f"URDF file {spec.urdf!r}: {message}", source=str(path), field="urdf")
 
+        # missing, not a regular file, too large or a name too long: one clear error
         regular_file(urdf, expected="a URDF file", limit=size_limit(MESH_LIMIT), error=urdf_error)
         return Robot(urdf, spec, source=str(path))
 

@@ -14,14 +14,15 @@ from bmmplan.world.state import WorldState
 
 # DESIGN: one arm takes left, right, left+base, right+base, or all three agents
 # (when the other arm must move too); two arms take left+right or all three.
-_ONE_ARM_SETS = ("left", "right", "left+base", "right+base", "left+right+base")
-_TWO_ARM_SETS = ("left+right", "left+right+base")
+_L, _R, _B = Agent.LEFT, Agent.RIGHT, Agent.BASE
+_ONE_ARM_SETS = frozenset(frozenset(s) for s in ({_L}, {_R}, {_L, _B}, {_R, _B}, {_L, _R, _B}))
+_TWO_ARM_SETS = frozenset(frozenset(s) for s in ({_L, _R}, {_L, _R, _B}))
 
 
 def allowed_by_count(task: TaskSpec, agent_set: AgentSet) -> bool:
-    """True when the set fits the task's number of manipulators."""
+    """True when the set fits the task's number of manipulators (sets compared by their agents)."""
     allowed = _TWO_ARM_SETS if task.agent_count == 2 else _ONE_ARM_SETS
-    return agent_set.name in allowed
+    return agent_set.agents in allowed
 
 
 def grip_candidates(

@@ -191,17 +191,36 @@ class ArmIK:
 
     def reachable_in_mount(self, poses: FloatArray) -> np.ndarray:
         """For many mount-frame poses (n, 4, 4): True where any exact solution is within limits."""
-        goals = np.array(poses, dtype=float)
+        targets = np.asarray(poses, dtype=float)
+        goals = targets.copy()
         goals[:, :3, :3] = goals[:, :3, :3] @ self._ee_rotation_inv
         found = np.zeros(len(goals), dtype=bool)
+        dof = len(self._idx)
         for bot in self._solvers:
             todo = np.flatnonzero(~found)
             if not len(todo):
                 break
-            for k, sol in zip(todo, bot.IK_batched(list(goals[todo]), 1), strict=True):
-                sols = self._exact(np.asarray(sol.Q, dtype=float).reshape(-1, len(self._idx)), poses[k])
-                found[k] = len(sols) > 0 and len(self._within_limits(sols)) > 0
+            answers = [
+                np.asarray(sol.Q, dtype=float).reshape(-1, dof)
+                for sol in bot.IK_batched(list(goals[todo]), 1)
+            ]
+            owner = np.repeat(todo, [len(a) for a in answers])
+            if not len(owner):
+                continue
+            sols = np.concatenate(answers)
+            rot, pos = self._chain.forward(sols)  # every answer of every pose in one batch
+            exact = (np.linalg.norm(pos - targets[owner, :3, 3], axis=1) <= EXACT_TOLERANCE) & (
+                np.linalg.norm(rot - targets[owner, :3, :3], axis=(1, 2)) <= EXACT_TOLERANCE
+            )
+            found[np.unique(owner[exact & self._within_limits_mask(sols)])] = True
         return found
+
+    def _within_limits_mask(self, sols: FloatArray) -> np.ndarray:
+        """Which rows are within limits once revolute joints are shifted by whole turns."""
+        lo, hi = self._lower, self._upper
+        if self._shift.any():
+            sols = np.where(self._shift, lo + np.mod(sols - lo, 2.0 * np.pi), sols)
+        return np.all((sols >= lo) & (sols <= hi), axis=1)
 
     def _within_limits(self, sols: FloatArray) -> FloatArray:
         """Revolute joints shifted by whole turns into their range; rows still outside dropped."""

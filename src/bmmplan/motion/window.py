@@ -91,6 +91,10 @@ class MotionSettings:
     (KPIECE1: where RRTConnect ran out, on a 32-task wall it found the path
     RRTConnect took 80,000 more checks for; as the first planner it costs about
     four times RRTConnect's checks); see :mod:`bmmplan.motion.lifted`.
+    A point-to-point path keeps ``self_clearance`` [m] between the links of
+    different agents (one arm and the other, an arm and the base) where its ends
+    do: the final check at 5 mm steps let two grippers graze (0.1 mm) between
+    two checks.
     """
 
     p2p: P2PSettings = field(default_factory=_p2p_defaults)
@@ -102,6 +106,7 @@ class MotionSettings:
     retreat_lift: float = 0.1
     retreat_share: float = 0.5
     retreat_planner: str = "KPIECE1"
+    self_clearance: float = 0.002
 
     @property
     def lifted_ends(self) -> LiftedEnds:
@@ -300,6 +305,11 @@ class WindowPlanner:
         near = self.checkers.near(
             checker, *base_box(self.robot, q_start, q_goal, agents, self.settings.p2p.base_margin)
         )
+        if self.settings.self_clearance > 0.0:
+            # the arms keep a little apart, as from obstacles, so as not to graze between checks
+            apart = self.checkers.strict(near, self.settings.self_clearance)
+            if apart.is_valid(q_start) and apart.is_valid(q_goal):
+                near = apart
         result = self._p2p_cache.get(key) if self.settings.cache else None
         if result is not None:
             self.stats.cache_hits += 1

@@ -40,7 +40,7 @@ def test_a_path_out_of_the_arms_reach_is_ruled_out_by_the_map(robot: Robot) -> N
     right = robot.agent_set(frozenset({Agent.RIGHT}))
     far = ConstrainedRequest.line(here, here.translated(3.0, 0.0, 0.0), {Agent.RIGHT: grip})
     near = ConstrainedRequest.line(here, here.translated(0.05, 0.0, 0.0), {Agent.RIGHT: grip})
-    reason = spatial._out_of_reach(right, q, far)
+    reason = spatial.reach.out_of_reach(right, q, far)
     assert reason is not None and reason.rule is Rule.CAPABILITY_MAP
-    assert spatial._out_of_reach(right, q, near) is None
-    assert spatial._out_of_reach(robot.agent_set(frozenset({Agent.RIGHT, Agent.BASE})), q, far) is None
+    assert spatial.reach.out_of_reach(right, q, near) is None
+    assert spatial.reach.out_of_reach(robot.agent_set(frozenset({Agent.RIGHT, Agent.BASE})), q, far) is None

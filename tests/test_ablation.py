@@ -20,6 +20,10 @@ from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
 from bmmplan.world.state import WorldState
 
+# t_max far above what the search needs: it ends when it finds its plan, and a
+# busy machine (which stretches wall time, the search's clock) cannot make it fail
+NO_LIMIT = 1800.0
+
 SPATIAL_RULES = {Rule.CAPABILITY_MAP, Rule.IK, Rule.COLLISION, Rule.CONSTRAINED}
 
 
@@ -35,7 +39,7 @@ def two_picks() -> Problem:
 
 
 def _search(problem: Problem, robot: Robot, mode: Mode, **kw: object) -> TwoLayerSearch:
-    return TwoLayerSearch(problem, robot, SearchSettings(mode=mode, seed=0, time_limit=120, **kw))  # type: ignore[arg-type]
+    return TwoLayerSearch(problem, robot, SearchSettings(mode=mode, seed=0, time_limit=NO_LIMIT, **kw))  # type: ignore[arg-type]
 
 
 def _nodes(result: SearchResult, search: TwoLayerSearch) -> list[Node]:

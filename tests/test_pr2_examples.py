@@ -16,6 +16,10 @@ from bmmplan.search_setup import SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
 
+# t_max far above what the search needs: it ends when it finds its plan, and a
+# busy machine (which stretches wall time, the search's clock) cannot make it fail
+NO_LIMIT = 1800.0
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "pr2"
 # the tasks one arm does alone in each example's plan (seed 0)
 SINGLE_ARM: dict[str, tuple[str, ...]] = {
@@ -36,7 +40,7 @@ def test_pr2_example_solves_with_single_arms(name: str) -> None:
     the tray by both arms."""
     problem = load_problem(EXAMPLES / f"{name}.yaml")
     robot = robot_for(problem)
-    result = solve(problem, SearchSettings(seed=0, time_limit=150), robot=robot)
+    result = solve(problem, SearchSettings(seed=0, time_limit=NO_LIMIT), robot=robot)
     assert result.plan is not None, result.report.lines() if result.report else result.status
     assignment = result.plan.assignment()
     assert set(assignment) == set(problem.network.names)

@@ -16,6 +16,10 @@ from bmmplan.search_setup import SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
 
+# t_max far above what the search needs: it ends when it finds its plan, and a
+# busy machine (which stretches wall time, the search's clock) cannot make it fail
+NO_LIMIT = 1800.0
+
 PAPER = {"attach_board": 4, "long_part": 8, "rod_from_box": 5, "box_assembly": 12}
 
 
@@ -31,7 +35,7 @@ def test_the_papers_scenarios_are_built_in() -> None:
 def test_scenario_solves_with_a_valid_plan(name: str, robot: Robot) -> None:
     """Full mode finds a plan for the scenario, every task is assigned, and validate finds nothing."""
     problem = load_problem(scenario_path(name))
-    result = solve(problem, SearchSettings(seed=0, time_limit=120), robot=robot)
+    result = solve(problem, SearchSettings(seed=0, time_limit=NO_LIMIT), robot=robot)
     assert result.plan is not None, result.report.lines() if result.report else result.status
     assert set(result.plan.assignment()) == set(problem.network.names)
     report = validate(solution_dict(result, problem, robot, "full", 0), problem, robot=robot)

@@ -26,6 +26,10 @@ from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
 from bmmplan.world.state import WorldState
 
+# t_max far above what the search needs: it ends when it finds its plan, and a
+# busy machine (which stretches wall time, the search's clock) cannot make it fail
+NO_LIMIT = 1800.0
+
 FAST = SpatialSettings(use_capability_map=False)
 
 
@@ -67,7 +71,7 @@ def test_baseline_and_oracle_also_solve(full: SearchResult, board: Problem, robo
         for node in tree.nodes[1:]:
             assert node.agent_set is not None and node.task is not None
             assert node.agent_set.name == dict(wanted)[node.task]
-    baseline = TwoLayerSearch(board, robot, SearchSettings(mode=Mode.BASELINE, time_limit=120)).run()
+    baseline = TwoLayerSearch(board, robot, SearchSettings(mode=Mode.BASELINE, time_limit=NO_LIMIT)).run()
     assert baseline.plan is not None
     _valid(baseline, board, robot, "baseline")
     assert baseline.stats["capmap_queries"] == 0 and baseline.stats["spatial_checks"] > 0

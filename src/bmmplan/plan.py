@@ -93,13 +93,16 @@ class Plan:
                 t += seg.trajectory.duration
         trajectory = _join([p.segment.trajectory for p in placed]) if placed else hold(q_start, 0.0)
         records: dict[str, TaskRecord] = {}
+        # the arms that gripped, as the motion layer ran each task (without spatial
+        # checks, the motion layer itself chose them)
+        gripped = {a.task: a.grip_arms for a in windows[-1].end_state.assignments} if windows else {}
         for w, nodes in enumerate(branches):
             for node in nodes:
                 assert node.task is not None and node.agent_set is not None
                 mine = [p for p in placed if p.segment.task == node.task]
                 start = mine[0].start if mine else 0.0
                 end = mine[-1].end if mine else start
-                grips = tuple(a.value for a, _ in node.keyframes.grips) if node.keyframes else ()
+                grips = tuple(a.value for a in gripped.get(node.task, ()))
                 records[node.task] = TaskRecord(node.task, w, node.agent_set.name, grips, start, end)
         for name in list(records):
             embedded = problem.network.embedded_in(name)

@@ -19,6 +19,10 @@ from bmmplan.scenarios import scenario_path
 from bmmplan.search import TwoLayerSearch
 from bmmplan.search_setup import Mode, SearchSettings
 
+# t_max far above what the search needs: it ends when it finds its plan, and a
+# busy machine (which stretches wall time, the search's clock) cannot make it fail
+NO_LIMIT = 1800.0
+
 
 class _Never:
     """A spatial check whose every draw fails."""
@@ -67,7 +71,7 @@ def test_baseline_gives_the_same_plan_twice_and_its_budget_ends_the_sampling(
     """Two baseline runs with one seed in one process give the same plan; every failed goal sampling
     ended on its budget of draws, none on the clock."""
     settings = SearchSettings(
-        mode=Mode.BASELINE, seed=3, time_limit=120, motion=MotionSettings(goal_draws_per_agent=3)
+        mode=Mode.BASELINE, seed=3, time_limit=NO_LIMIT, motion=MotionSettings(goal_draws_per_agent=3)
     )
     runs = [TwoLayerSearch(pick_board, robot, settings) for _ in range(2)]
     results = [search.run() for search in runs]

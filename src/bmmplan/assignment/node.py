@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 from bmmplan.geometry import Pose
 from bmmplan.robot.agents import AgentSet
-from bmmplan.world.keyframes import KeyFrames
+from bmmplan.world.keyframes import GripChoice, KeyFrames
 from bmmplan.world.state import WorldState
 
 
@@ -67,6 +67,7 @@ class Node:
     status: NodeStatus = NodeStatus.OPEN
     reason: PruneReason | None = None
     keyframes: KeyFrames | None = None
+    grips: GripChoice | None = None
     children: list[Node] = field(default_factory=list)
 
     @property

@@ -37,14 +37,14 @@ from bmmplan.robot.checker_cache import CheckerCache
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import ArmIK, NumericalIK
 from bmmplan.robot.robot import Robot
-from bmmplan.world.keyframes import KeyFrames, StraightMove
+from bmmplan.world.keyframes import GripChoice, KeyFrames, StraightMove
 from bmmplan.world.state import WorldState, grip_targets
 from bmmplan.world.transition import holding_state
 
 if TYPE_CHECKING:
     from bmmplan.robot.capability import CapabilityMap
 
-__all__ = ["SpatialChecker", "SpatialOutcome", "SpatialSettings", "SpatialStats", "symbolic_keyframes"]
+__all__ = ["SpatialChecker", "SpatialOutcome", "SpatialSettings", "SpatialStats", "symbolic_grips"]
 
 logger = logging.getLogger(__name__)
 
@@ -409,13 +409,13 @@ def _near(a: Pose, b: Pose, tol: float) -> bool:
     return dp <= tol and dr <= 10 * tol
 
 
-def symbolic_keyframes(
+def symbolic_grips(
     problem: Problem, task: TaskSpec, agent_set: AgentSet, state: WorldState
-) -> KeyFrames | None:
-    """Key frames without geometry, for the baseline: grips and poses only.
+) -> GripChoice | None:
+    """Who grips what, without geometry, for the modes without a spatial check.
 
-    The configurations are empty arrays, shape (0,): the baseline finds them
-    while planning motion, with the same IK as the spatial check.
+    No configuration is known: the motion layer finds them while planning, with
+    the same IK as the spatial check. ``None`` when no arm of the set can grip.
     """
     arms_options = grip_candidates(problem, task, agent_set, state)
     if not arms_options:
@@ -425,5 +425,4 @@ def symbolic_keyframes(
     post = pre if task.motion is MotionKind.STILL else task.post[0]
     holding = state.holding(task.object)
     held = holding.arms if holding else frozenset()
-    none = np.zeros(0)
-    return KeyFrames(none, none, none, grips, tuple(a for a, _ in grips if a not in held), pre, post)
+    return GripChoice(grips, tuple(a for a, _ in grips if a not in held), pre, post)

@@ -24,13 +24,13 @@ from dataclasses import dataclass, field
 
 from bmmplan.assignment.heuristics import task_rule
 from bmmplan.assignment.node import Node, NodeStatus, PruneReason, Rule
-from bmmplan.assignment.spatial import SpatialChecker, symbolic_keyframes
+from bmmplan.assignment.spatial import SpatialChecker, symbolic_grips
 from bmmplan.errors import BmmplanError
 from bmmplan.problem.model import Problem
 from bmmplan.problem.windows import Window
 from bmmplan.robot.agents import AgentSet
 from bmmplan.robot.robot import Robot
-from bmmplan.world.keyframes import KeyFrames
+from bmmplan.world.keyframes import GripChoice, KeyFrames
 from bmmplan.world.state import WorldState
 from bmmplan.world.transition import advance
 
@@ -178,7 +178,7 @@ class AssignmentTree:
         if reason is not None:
             self._prune(child, reason)
         elif self.spatial is None:
-            self._admit(child, symbolic_keyframes(self.problem, task, agent_set, parent.state))
+            self._admit_symbolic(child, symbolic_grips(self.problem, task, agent_set, parent.state))
         return child
 
     def _settle(self, node: Node, deadline: float) -> bool:
@@ -226,16 +226,25 @@ class AssignmentTree:
         assert node.task is not None and node.agent_set is not None and node.parent is not None
         task = self.problem.network.task(node.task)
         parent = node.parent.state
-        if self.spatial is None:  # symbolic: the motion layer finds the configurations
-            node.keyframes = kf
-            node.state = advance(self.problem, parent, task, node.agent_set, kf.grips, kf.post_pose, None)
-            return
+        assert self.spatial is not None
         after = advance(self.problem, parent, task, node.agent_set, kf.grips, kf.post_pose, kf.q_post)
         done = self.spatial.let_go(task, parent, kf, after)
         if isinstance(done, PruneReason):
             self._prune(node, done)
             return
         node.keyframes, node.state = done
+
+    def _admit_symbolic(self, node: Node, grips: GripChoice | None) -> None:
+        """Admit a node of a mode without spatial checks: only who grips what is known."""
+        if grips is None:
+            self._prune(node, None)
+            return
+        assert node.task is not None and node.agent_set is not None and node.parent is not None
+        task = self.problem.network.task(node.task)
+        node.grips = grips
+        node.state = advance(
+            self.problem, node.parent.state, task, node.agent_set, grips.grips, grips.post_pose, None
+        )
 
 
 def found_when_checked(reason: PruneReason, check: str) -> PruneReason:

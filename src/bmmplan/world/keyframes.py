@@ -2,7 +2,8 @@
 
 A node of an assignment tree (:mod:`bmmplan.assignment`) finds, for its task and
 agent set, the configurations the robot passes through (:class:`KeyFrames`) and
-the straight moves around its grasps (:class:`StraightMove`); the motion layer
+the straight moves around its grasps (:class:`StraightMove`), or, without a
+spatial check, only who grips what (:class:`GripChoice`); the motion layer
 (:mod:`bmmplan.motion`) plans and times the motion between them from these
 records alone.
 """
@@ -55,6 +56,25 @@ class StraightMove:
     def end(self) -> FloatArray:
         """The last configuration, shape (nq,)."""
         return self.path[-1]
+
+
+@dataclass(frozen=True, eq=False)
+class GripChoice:
+    """Who grips what for a node, without any configuration: what a node knows
+    when no spatial check ran (the motion layer then finds the configurations).
+
+    Attributes:
+        grips: (arm, grasp) of every arm holding the object during the task,
+            carrying arm first.
+        approach: arms that must move to the object and close on it first.
+        pre_pose: the object's world pose at the start.
+        post_pose: the object's world pose at the end.
+    """
+
+    grips: tuple[tuple[Agent, Grasp], ...]
+    approach: tuple[Agent, ...]
+    pre_pose: Pose
+    post_pose: Pose
 
 
 @dataclass(frozen=True, eq=False)

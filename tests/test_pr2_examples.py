@@ -25,6 +25,7 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "pr2"
 SINGLE_ARM: dict[str, tuple[str, ...]] = {
     "board_on_wall": ("pick_part", "pick_tool", "attach_part"),
     "tray_carry": (),
+    "board_between_tables": (),  # one arm and the base: the tables are 1.6 m apart
 }
 
 pytestmark = pytest.mark.skipif(
@@ -48,5 +49,7 @@ def test_pr2_example_solves_with_single_arms(name: str) -> None:
         assert assignment[task] in ("left", "right"), (task, assignment[task])
     if name == "tray_carry":
         assert assignment["carry_tray"] == "left+right+base"
+    if name == "board_between_tables":
+        assert assignment["move_plank"] in ("left+base", "right+base")
     report = validate(solution_dict(result, problem, robot, "full", 0), problem, robot=robot)
     assert report.valid, [str(v) for v in report.violations]

@@ -18,6 +18,7 @@ so no contact happens farther out.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -79,6 +80,10 @@ def lifts(problem: Problem, task: TaskSpec, state: WorldState) -> bool:
 def places(problem: Problem, task: TaskSpec) -> bool:
     """True when the task carries its object freely and puts it down at its end."""
     return task.motion is MotionKind.FREE and problem.lift > 0.0 and releases_at_end(problem, task)
+
+
+def _never() -> None:
+    """A tick that never stops the work (no deadline)."""
 
 
 class PickPlace:
@@ -171,10 +176,11 @@ class PickPlace:
         )
 
     def retreats(
-        self, carrying: WorldState, after: WorldState, q: FloatArray
+        self, carrying: WorldState, after: WorldState, q: FloatArray, tick: Callable[[], None] = _never
     ) -> tuple[StraightMove, ...] | PruneReason:
         """Every arm that let go between ``carrying`` and ``after`` backs off along its grasp's
-        approach, one after the other, from ``q`` (the configuration at the release)."""
+        approach, one after the other, from ``q`` (the configuration at the release);
+        ``tick`` is called before each try (it raises once the search's time is up)."""
         released: list[tuple[str, str, Agent, Grasp]] = []
         for h in carrying.holdings:
             kept = after.holding(h.object)
@@ -190,7 +196,7 @@ class PickPlace:
             # the base may help, unless something is held still or the task ends at a given base pose
             fixed = holding_still or bool(self.problem.network.task(task).base_post)
             allowed = assigned.agent_set if assigned is not None and not fixed else None
-            move = self._retreat(task, q, arm, grasp, checkers, allowed)
+            move = self._retreat(task, q, arm, grasp, checkers, allowed, tick)
             if isinstance(move, PruneReason):
                 return move
             moves.append(move)
@@ -205,6 +211,7 @@ class PickPlace:
         grasp: Grasp,
         checkers: tuple[CollisionChecker, CollisionChecker, tuple[Pair, ...]],
         allowed: AgentSet | None,
+        tick: Callable[[], None],
     ) -> StraightMove | PruneReason:
         """One arm's retreat: the grasp's approach distance straight back, else half of it,
         else straight up by as much (an arm stretched to the edge of its reach cannot
@@ -219,6 +226,7 @@ class PickPlace:
         for way in ways:
             if way.distance < self.settings.contact_zone + 0.01:
                 continue
+            tick()
             line = ee_line(ee, way.pregrasp(), arm)
             move = self._follow(MoveKind.RETREAT, task, q, line, checkers, (arm,), allowed)
             if not isinstance(move, PruneReason):

@@ -237,8 +237,13 @@ class SpatialChecker:
         return _Grasped(result, approach, approach_set, held)
 
     def let_go(
-        self, task: TaskSpec, before: WorldState, kf: KeyFrames, after: WorldState
-    ) -> tuple[KeyFrames, WorldState] | PruneReason:
+        self,
+        task: TaskSpec,
+        before: WorldState,
+        kf: KeyFrames,
+        after: WorldState,
+        deadline: float = math.inf,
+    ) -> tuple[KeyFrames, WorldState] | PruneReason | None:
         """The retreats of the arms that let go when ``task`` ends: the key frames with
         them, and the world after them (``after`` with the robot where they end).
 
@@ -247,11 +252,16 @@ class SpatialChecker:
             before: the world when the task starts.
             kf: the node's key frames.
             after: the world after the task (:func:`~bmmplan.world.transition.advance`).
+            deadline: ``time.perf_counter()`` value after which no further retreat
+                is tried; ``None`` is returned then (nothing was decided).
         """
         t0 = time.perf_counter()
+        self._deadline = deadline
         try:
             carrying = holding_state(self.problem, before, task, kf.grips)
-            moves = self.pick_place.retreats(carrying, after, kf.q_post)
+            moves = self.pick_place.retreats(carrying, after, kf.q_post, self._tick)
+        except OutOfTime:
+            return None
         finally:
             self.stats.time_s += time.perf_counter() - t0
         if isinstance(moves, PruneReason):

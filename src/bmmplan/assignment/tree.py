@@ -211,7 +211,10 @@ class AssignmentTree:
             self._prune(node, found_when_checked(broken, "its spatial check"))
             return False
         assert outcome is not None
-        self._admit(node, outcome.keyframes)
+        if not self._admit(node, outcome.keyframes, deadline):
+            heapq.heappush(self._heap, (-node.depth, self._seq, node))  # its retreats ran out of time
+            self._seq += 1
+            return False
         return node.status is not NodeStatus.PRUNED
 
     def _prune(self, node: Node, reason: PruneReason | None) -> None:
@@ -219,20 +222,25 @@ class AssignmentTree:
         node.reason = reason or PruneReason(Rule.GRASP, "no key frames")
         self.stats.pruned[node.reason.rule.value] += 1
 
-    def _admit(self, node: Node, kf: KeyFrames | None) -> None:
+    def _admit(self, node: Node, kf: KeyFrames | None, deadline: float) -> bool:
+        """Admit a checked node with its retreats, or prune it; False when the
+        deadline passed first (the node is left as it was)."""
         if kf is None:
             self._prune(node, None)
-            return
+            return True
         assert node.task is not None and node.agent_set is not None and node.parent is not None
         task = self.problem.network.task(node.task)
         parent = node.parent.state
         assert self.spatial is not None
         after = advance(self.problem, parent, task, node.agent_set, kf.grips, kf.post_pose, kf.q_post)
-        done = self.spatial.let_go(task, parent, kf, after)
+        done = self.spatial.let_go(task, parent, kf, after, deadline)
+        if done is None:
+            return False
         if isinstance(done, PruneReason):
             self._prune(node, done)
-            return
+            return True
         node.keyframes, node.state = done
+        return True
 
     def _admit_symbolic(self, node: Node, grips: GripChoice | None) -> None:
         """Admit a node of a mode without spatial checks: only who grips what is known."""

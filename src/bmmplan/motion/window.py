@@ -187,6 +187,10 @@ class WindowPlanner:
         state = start
         segments: list[Segment] = []
         for step in steps:
+            if time.perf_counter() > deadline:
+                assert step.task is not None
+                why = MotionFailure(FailureKind.DEADLINE, step.task, "the search's time limit was reached")
+                return self._failed(segments, state, why)
             ready = self._ready(step, state)
             if isinstance(ready, MotionFailure):
                 return self._failed(segments, state, ready)

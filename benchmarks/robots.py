@@ -60,9 +60,9 @@ def run_one(problem: Problem, seed: int, time_limit: float) -> dict[str, Any]:
     }
 
 
-def _median(rows: list[dict[str, Any]], key: str) -> float | None:
+def _median(rows: list[dict[str, Any]], key: str) -> str:
     values = [r[key] for r in rows if r[key] is not None]
-    return statistics.median(values) if values else None
+    return f"{statistics.median(values):.2f}" if values else "-"
 
 
 def main() -> None:

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -43,11 +44,25 @@ class TaskRecord:
 
 @dataclass(frozen=True, eq=False)
 class TimedSegment:
-    """A segment placed on the plan's time line."""
+    """A segment placed on the plan's time line.
+
+    Attributes:
+        segment: the segment.
+        start: when it starts [s].
+        window: its window.
+        world: the whole world from its start until the next segment starts, where
+            tasks overlap (``None``: the segment's own state, as in a sequential plan).
+    """
 
     segment: Segment
     start: float
     window: int
+    world: WorldState | None = None
+
+    @property
+    def state(self) -> WorldState:
+        """What is held and where objects rest from its start until the next segment starts."""
+        return self.world if self.world is not None else self.segment.state
 
     @property
     def end(self) -> float:
@@ -63,11 +78,22 @@ class Plan:
     segments: tuple[TimedSegment, ...]
     trajectory: Trajectory
     final_state: WorldState
+    sequential_cost: float | None = None
 
     @property
     def cost(self) -> float:
         """Trajectory execution time [s]: the quantity the search minimises."""
         return self.trajectory.duration
+
+    @property
+    def sequential_time(self) -> float:
+        """Execution time of the same motion with every segment end to end [s]."""
+        return self.cost if self.sequential_cost is None else self.sequential_cost
+
+    @property
+    def parallel(self) -> bool:
+        """True when some segments overlap in time (the plan was compacted)."""
+        return self.sequential_cost is not None
 
     def assignment(self) -> dict[str, str]:
         """Task name -> agent set name."""
@@ -92,23 +118,36 @@ class Plan:
                 placed.append(TimedSegment(seg, t, w))
                 t += seg.trajectory.duration
         trajectory = _join([p.segment.trajectory for p in placed]) if placed else hold(q_start, 0.0)
-        records: dict[str, TaskRecord] = {}
+        assigned = []
         for w, nodes in enumerate(branches):
             for node in nodes:
                 assert node.task is not None and node.agent_set is not None
-                mine = [p for p in placed if p.segment.task == node.task]
-                start = mine[0].start if mine else 0.0
-                end = mine[-1].end if mine else start
                 grips = tuple(a.value for a, _ in node.keyframes.grips) if node.keyframes else ()
-                records[node.task] = TaskRecord(node.task, w, node.agent_set.name, grips, start, end)
-        for name in list(records):
-            embedded = problem.network.embedded_in(name)
-            if embedded and problem.network.task(name).hold:
-                r = records[name]
-                end = max([r.end] + [records[e].end for e in embedded if e in records])
-                records[name] = TaskRecord(r.task, r.window, r.agents, r.grip_arms, r.start, end)
-        order = sorted(records.values(), key=lambda r: (r.start, r.window))
-        return Plan(tuple(order), tuple(placed), trajectory, windows[-1].end_state)
+                assigned.append(TaskRecord(node.task, w, node.agent_set.name, grips, 0.0, 0.0))
+        return Plan(records_of(problem, assigned, placed), tuple(placed), trajectory, windows[-1].end_state)
+
+
+def records_of(
+    problem: Problem, assigned: Sequence[TaskRecord], placed: Sequence[TimedSegment]
+) -> tuple[TaskRecord, ...]:
+    """The schedule: each task's record with the span of its placed segments, in start order.
+
+    A task runs from its first segment's start to its last one's end; a container
+    that holds its object ends with its last embedded task.
+    """
+    records: dict[str, TaskRecord] = {}
+    for r in assigned:
+        mine = [p for p in placed if p.segment.task == r.task]
+        start = mine[0].start if mine else 0.0
+        end = max(p.end for p in mine) if mine else start
+        records[r.task] = replace(r, start=start, end=end)
+    for name in list(records):
+        embedded = problem.network.embedded_in(name)
+        if embedded and problem.network.task(name).hold:
+            r = records[name]
+            end = max([r.end] + [records[e].end for e in embedded if e in records])
+            records[name] = replace(r, end=end)
+    return tuple(sorted(records.values(), key=lambda r: (r.start, r.window)))
 
 
 def _join(parts: list[Trajectory]) -> Trajectory:

@@ -28,6 +28,7 @@ from bmmplan.assignment.tree import AssignmentTree, BranchStatus, found_when_che
 from bmmplan.errors import BmmplanError
 from bmmplan.motion.segments import FailureKind, MotionFailure
 from bmmplan.motion.window import WindowPlan
+from bmmplan.parallel import compact
 from bmmplan.plan import Plan
 from bmmplan.problem.model import Problem
 from bmmplan.problem.windows import temporal_windows
@@ -291,7 +292,10 @@ class TwoLayerSearch:
             if time.perf_counter() > deadline:
                 return _MotionFailure(j, None, "the search's time limit was reached")
         assert parts.motion_start.q is not None
-        return Plan.build(self.problem, branches, plans, parts.motion_start.q)
+        plan = Plan.build(self.problem, branches, plans, parts.motion_start.q)
+        if not self.settings.parallel:
+            return plan
+        return compact(plan, self.problem, self.robot, parts.motion.checkers, plan.trajectory.start)
 
     def _window_motion(
         self, j: int, nodes: tuple[Node, ...], state: WorldState, deadline: float

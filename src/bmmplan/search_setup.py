@@ -95,6 +95,8 @@ class SearchSettings:
         mode: full, an ablation mode (see :class:`Techniques`) or oracle.
         time_limit: t_max, the overall limit [s].
         improve_time: after the first plan, keep looking for a faster one this long [s].
+        parallel: run tasks that share no agent, object or relation at the same time
+            (:mod:`bmmplan.parallel`); False lays every segment end to end.
         seed: the seed of every random choice.
         assignment: for the oracle, (task, agent-set name) pairs to plan.
         ik: numerical IK settings.
@@ -112,6 +114,7 @@ class SearchSettings:
     mode: Mode = Mode.FULL
     time_limit: float = 60.0
     improve_time: float = 0.0
+    parallel: bool = True
     seed: int = 0
     assignment: tuple[tuple[str, str], ...] = ()
     ik: IKSettings = field(default_factory=IKSettings)

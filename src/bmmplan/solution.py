@@ -67,12 +67,14 @@ def events(plan: Plan, problem: Problem) -> list[dict[str, Any]]:
     """Grasp and release events, in time order, with the object's world pose.
 
     They are the changes of what the segments carry: held objects and what
-    rests on them (which the carrying arm takes along).
+    rests on them (which the carrying arm takes along). A segment's world holds
+    from its start until the next segment starts (segments overlap where tasks
+    run in parallel).
     """
     out: list[dict[str, Any]] = []
     prev: dict[str, frozenset[Agent]] = {}
     prev_state: WorldState | None = None
-    marks = [(s.start, s.segment.state) for s in plan.segments] + [(plan.cost, plan.final_state)]
+    marks = [(s.start, s.state) for s in plan.segments] + [(plan.cost, plan.final_state)]
     for t, state in marks:
         now = {a.name: a.holding_arms() for a in state.attachments(problem)}
         for name, arms in prev.items():
@@ -95,6 +97,34 @@ def _event(t: float, kind: str, name: str, arms: frozenset[Agent], state: WorldS
     }
 
 
+def timeline(plan: Plan) -> dict[str, list[dict[str, Any]]]:
+    """Per agent, the tasks it is in, in time order: each task's span and the segments that move it."""
+    out: dict[str, list[dict[str, Any]]] = {}
+    for agent in Agent:
+        rows = []
+        for r in plan.schedule:
+            if agent.value not in r.agents.split("+"):
+                continue
+            moving = [
+                i
+                for i, s in enumerate(plan.segments)
+                if s.segment.task == r.task and agent.value in s.segment.agents.split("+")
+            ]
+            rows.append({"task": r.task, "start": r.start, "end": r.end, "segments": moving})
+        out[agent.value] = rows
+    return out
+
+
+def execution(plan: Plan) -> dict[str, Any]:
+    """The plan's execution time, laid out as it runs and end to end."""
+    return {
+        "layout": "parallel" if plan.parallel else "sequential",
+        "time_s": plan.cost,
+        "sequential_time_s": plan.sequential_time,
+        "speedup": plan.sequential_time / plan.cost if plan.cost > 0 else 1.0,
+    }
+
+
 def _segment(seg: TimedSegment, problem: Problem) -> dict[str, Any]:
     s = seg.segment
     return {
@@ -105,7 +135,7 @@ def _segment(seg: TimedSegment, problem: Problem) -> dict[str, Any]:
         "window": seg.window,
         "start": seg.start,
         "end": seg.end,
-        "held": _held(s.state, problem),
+        "held": _held(seg.state, problem),
     }
 
 
@@ -144,6 +174,8 @@ def solution_dict(
             "schedule": [
                 {"task": r.task, "agents": r.agents, "start": r.start, "end": r.end} for r in plan.schedule
             ],
+            "execution": execution(plan),
+            "timeline": timeline(plan),
             "segments": [_segment(s, problem) for s in plan.segments],
             "events": events(plan, problem),
             "objects": {

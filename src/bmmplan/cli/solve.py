@@ -77,6 +77,12 @@ def solve(
     no_viz: Annotated[
         bool, typer.Option("--no-viz", help="Write solution.json and trajectory.csv only.")
     ] = False,
+    sequential: Annotated[
+        bool,
+        typer.Option(
+            "--sequential", help="Run the tasks one after another (default: independent tasks overlap)."
+        ),
+    ] = False,
     mesh_dir: Annotated[list[Path] | None, MESH_DIR_OPTION] = None,
 ) -> None:
     """Assign agents, sequence the tasks and plan every agent's trajectory."""
@@ -93,7 +99,12 @@ def solve(
     from bmmplan.search_setup import Mode, SearchSettings
 
     settings = SearchSettings(
-        mode=Mode(mode.value), time_limit=time_limit, improve_time=improve, seed=seed, spatial=_spatial()
+        mode=Mode(mode.value),
+        time_limit=time_limit,
+        improve_time=improve,
+        seed=seed,
+        spatial=_spatial(),
+        parallel=not sequential,
     )
     console.print(
         f"[bold]{prob.name}[/]: {len(prob.network.tasks)} tasks, mode {mode.value}, seed {seed}, t_max {time_limit:g} s"
@@ -175,7 +186,11 @@ def _report(result: SearchResult, paths: list[Path], check: ValidationReport | N
 
     st = result.stats
     if result.plan is not None:
-        table = Table(title=f"plan: execution time {result.plan.cost:.2f} s")
+        plan = result.plan
+        title = f"plan: execution time {plan.cost:.2f} s"
+        if plan.parallel:
+            title += f" (parallel; {plan.sequential_time:.2f} s sequential, {plan.sequential_time / plan.cost:.2f}x)"
+        table = Table(title=escape(title))
         for col in ("task", "agent set", "start [s]", "end [s]", "duration [s]"):
             table.add_column(escape(col), justify="left" if col in ("task", "agent set") else "right")
         for r in result.plan.schedule:

@@ -8,12 +8,16 @@
   change of position is the mean of the two velocities times the interval, to
   within what the acceleration limit allows (``a_max dt^2 / 4``, the bang-bang
   extreme, with the rate tolerance, plus ``position_tolerance``).
-- ``segment-join``: the segments tile the trajectory: the first starts at the
-  first sample, each starts where the previous one ends, the last ends at the
-  last sample, windows never go back, and ``cost_s`` is the trajectory's duration.
-- ``rest``: the robot is at rest (every joint slower than ``rest_velocity``)
-  where segments meet, at the start and at the end.
-- ``locked-joint``: joints outside a segment's agent set do not move during it.
+- ``segment-join``: the segments cover the trajectory: the first starts at the
+  first sample, they are listed in start order, each starts no later than an
+  earlier one ends (no gap), the latest end is the last sample, windows never
+  go back, no agent moves in two segments at once (segments overlap only
+  where they move different agents: parallel execution), and ``cost_s`` is
+  the trajectory's duration.
+- ``rest``: where a segment starts or ends, every joint is at rest (slower than
+  ``rest_velocity``) but those of segments that run on across that instant; the
+  whole robot at the start and at the end.
+- ``locked-joint``: a joint moves only while a segment whose agent set has it runs.
 """
 
 from __future__ import annotations
@@ -133,14 +137,22 @@ def _joins(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
             f"segment 0 starts at {segs[0].start:.6f} s, the trajectory at {first:.6f} s",
             segment=0,
         )
+    reach = segs[0].end
     for prev, seg in itertools.pairwise(segs):
-        if abs(seg.start - prev.end) > tol:
+        if seg.start < prev.start - tol:
             bad(
-                prev.end,
-                f"segment {seg.index} ({seg.task} {seg.kind}) starts at {seg.start:.6f} s but segment "
-                f"{prev.index} ends at {prev.end:.6f} s",
+                seg.start,
+                f"segment {seg.index} ({seg.task} {seg.kind}) starts at {seg.start:.6f} s, before segment "
+                f"{prev.index} at {prev.start:.6f} s; segments are listed in start order",
                 segment=seg.index,
-                gap=seg.start - prev.end,
+            )
+        if seg.start > reach + tol:
+            bad(
+                reach,
+                f"segment {seg.index} ({seg.task} {seg.kind}) starts at {seg.start:.6f} s but the segments "
+                f"before it end at {reach:.6f} s",
+                segment=seg.index,
+                gap=seg.start - reach,
             )
         if seg.window < prev.window:
             bad(
@@ -148,6 +160,8 @@ def _joins(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
                 f"segment {seg.index} is in window {seg.window}, after window {prev.window}",
                 segment=seg.index,
             )
+        reach = max(reach, seg.end)
+    out += _shared_agents(timeline, tol)
     for seg in segs:
         if seg.end < seg.start - tol:
             bad(
@@ -155,10 +169,11 @@ def _joins(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
                 f"segment {seg.index} ends ({seg.end:.6f} s) before it starts ({seg.start:.6f} s)",
                 segment=seg.index,
             )
-    if abs(segs[-1].end - last) > tol:
+    end = max(s.end for s in segs)
+    if abs(end - last) > tol:
         bad(
-            segs[-1].end,
-            f"the last segment ends at {segs[-1].end:.6f} s, the trajectory at {last:.6f} s",
+            end,
+            f"the last segment ends at {end:.6f} s, the trajectory at {last:.6f} s",
             segment=segs[-1].index,
         )
     if abs(plan.cost - (last - first)) > tol:
@@ -170,12 +185,46 @@ def _joins(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
     return out
 
 
+def _shared_agents(timeline: Timeline, tol: float) -> list[Violation]:
+    """Segments that overlap in time and move an agent in common."""
+    out = []
+    segs = timeline.plan.segments
+    for i, a in enumerate(segs):
+        for b in segs[i + 1 :]:
+            if b.start >= a.end - tol or a.start >= b.end - tol or not a.agents & b.agents:
+                continue
+            shared = agent_set_name(a.agents & b.agents)
+            out.append(
+                Violation(
+                    "segment-join",
+                    max(a.start, b.start),
+                    f"segments {a.index} ({a.task} {a.kind}) and {b.index} ({b.task} {b.kind}) both move "
+                    f"{shared} during {max(a.start, b.start):.3f}-{min(a.end, b.end):.3f} s",
+                    {"segments": [a.index, b.index], "agents": shared},
+                )
+            )
+    return out
+
+
+def _across(timeline: Timeline, t: float, tol: float) -> set[int]:
+    """The joints of the segments that run on across instant ``t``."""
+    robot = timeline.robot
+    return {
+        i
+        for s in timeline.plan.segments
+        if s.start < t - tol and s.end > t + tol
+        for a in s.agents
+        for i in robot.indices(a)
+    }
+
+
 def _rest(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
     plan = timeline.plan
-    instants = sorted({s.start for s in plan.segments} | {plan.segments[-1].end})
+    instants = sorted({s.start for s in plan.segments} | {s.end for s in plan.segments})
     out = []
     for t in instants:
         v = np.abs(row_at(plan.times, plan.velocities, t))
+        v[sorted(_across(timeline, t, settings.time_tolerance))] = 0.0
         moving = np.flatnonzero(v > settings.rest_velocity)
         if moving.size:
             names = [plan.joint_names[j] for j in moving]
@@ -191,27 +240,31 @@ def _rest(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
 
 
 def _locked(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
-    plan, robot = timeline.plan, timeline.robot
+    plan, robot, tol = timeline.plan, timeline.robot, settings.time_tolerance
     out = []
-    for seg in plan.segments:
-        moving = {i for a in seg.agents for i in robot.indices(a)}
+    bounds = sorted({s.start for s in plan.segments} | {s.end for s in plan.segments})
+    for a, b in itertools.pairwise(bounds):
+        if b - a <= tol:
+            continue
+        running = [s for s in plan.segments if s.start <= a + tol and s.end >= b - tol]
+        moving = {i for s in running for ag in s.agents for i in robot.indices(ag)}
         locked = [j for j in range(robot.nq) if j not in moving]
-        inside = (plan.times >= seg.start - settings.time_tolerance) & (
-            plan.times <= seg.end + settings.time_tolerance
-        )
+        inside = (plan.times >= a - tol) & (plan.times <= b + tol)
         if not locked or not inside.any():
             continue
-        q0 = timeline.q_at(seg.start)
+        q0 = timeline.q_at(a)
         drift = np.abs(plan.positions[inside][:, locked] - q0[locked]).max(axis=0)
         moved = [locked[k] for k in np.flatnonzero(drift > settings.position_tolerance)]
         if moved:
+            seg = running[0] if running else plan.segments[timeline.segment_at(b)]
             names = [plan.joint_names[j] for j in moved]
             out.append(
                 Violation(
                     "locked-joint",
-                    seg.start,
+                    a,
                     f"segment {seg.index} ({seg.task} {seg.kind}, agents {agent_set_name(seg.agents)}) moves "
-                    f"{', '.join(names)} by up to {drift.max():.6g}",
+                    f"{', '.join(names)} by up to {drift.max():.6g}"
+                    + ("" if len(running) < 2 else f" (with {len(running) - 1} other segment(s) running)"),
                     {
                         "segment": seg.index,
                         "task": seg.task,

@@ -126,8 +126,8 @@ def _event_poses(timeline: Timeline, settings: ValidationSettings) -> list[Viola
 
 
 def _pose_in(timeline: Timeline, name: str, segment: int, q: np.ndarray) -> Pose:
-    """An object's pose in a segment's world at configuration ``q``."""
-    held = timeline.segments[segment].holding(name)
+    """An object's pose in an epoch's world (:mod:`~bmmplan.validation.timeline`) at configuration ``q``."""
+    held = timeline.held_in(segment, name)
     return timeline.held_pose(held, q) if held is not None else timeline.rest[segment][name]
 
 
@@ -161,12 +161,12 @@ def _events(timeline: Timeline, settings: ValidationSettings) -> list[Violation]
             )
         else:
             unmatched.remove(match)
-    last = timeline.segments[-1]
+    last = len(timeline.segments) - 1
     for e in unmatched:
         final_release = (
             e.kind == "release"
-            and abs(e.time - last.end) <= tol
-            and e.arms == timeline.holders_at(e.object, last.index)
+            and abs(e.time - timeline.last_end) <= tol
+            and e.arms == timeline.holders_at(e.object, last)
         )
         if not final_release:
             out.append(

@@ -14,6 +14,9 @@ Times are compared within ``time_tolerance``.
   ``embedded.end <= container.end``.
 - ``agents``: in each ``carry`` segment, the task's object is held by as many
   arms as the task needs, all from the task's agent set.
+- ``exclusive``: no agent is in two tasks at once: tasks whose agent sets share
+  an agent do not overlap in time (tasks may overlap only with disjoint agent
+  sets: parallel execution).
 """
 
 from __future__ import annotations
@@ -27,13 +30,13 @@ from bmmplan.validation.plan_file import ScheduleRecord
 from bmmplan.validation.report import FamilyResult, ValidationSettings, Violation
 from bmmplan.validation.timeline import Timeline
 
-CHECKS = ("schedule", "precedence", "immediacy", "concurrence", "agents")
+CHECKS = ("schedule", "precedence", "immediacy", "concurrence", "agents", "exclusive")
 
 
 def check_relations(timeline: Timeline, settings: ValidationSettings) -> FamilyResult:
     """Every relation check of the module docstring."""
     t0 = time.perf_counter()
-    out = _schedule(timeline, settings) + _agents(timeline)
+    out = _schedule(timeline, settings) + _agents(timeline) + _exclusive(timeline, settings.time_tolerance)
     records: dict[str, ScheduleRecord] = {}
     for r in timeline.plan.schedule:
         records.setdefault(r.task, r)
@@ -108,6 +111,28 @@ def _agents(timeline: Timeline) -> list[Violation]:
     return out
 
 
+def _exclusive(timeline: Timeline, tol: float) -> list[Violation]:
+    """Tasks that share an agent and overlap in time."""
+    out = []
+    records = timeline.plan.schedule
+    for i, a in enumerate(records):
+        for b in records[i + 1 :]:
+            shared = a.agents & b.agents
+            if not shared or b.start >= a.end - tol or a.start >= b.end - tol:
+                continue
+            names = agent_set_name(shared)
+            out.append(
+                Violation(
+                    "exclusive",
+                    max(a.start, b.start),
+                    f"{names} is in {a.task} ({a.start:.3f}-{a.end:.3f} s) and in {b.task} "
+                    f"({b.start:.3f}-{b.end:.3f} s) at once",
+                    {"tasks": [a.task, b.task], "agents": names},
+                )
+            )
+    return out
+
+
 def _relation(
     timeline: Timeline, rel: Relation, a: ScheduleRecord, b: ScheduleRecord, tol: float
 ) -> list[Violation]:
@@ -160,8 +185,10 @@ def _immediacy(timeline: Timeline, a: ScheduleRecord, b: ScheduleRecord, tol: fl
         ]
     out = []
     obj = timeline.problem.network.task(a.task).object
-    span = [s for s in timeline.segments if s.end >= a.end - tol and s.start <= b.start + tol]
-    resting = [s.index for s in span if s.holding(obj) is None]
+    epochs = {timeline.segment_at(a.end)} | {
+        s.index for s in timeline.segments if a.end - tol <= s.start <= b.start + tol
+    }
+    resting = [i for i in sorted(epochs) if timeline.held_in(i, obj) is None]
     events = [e for e in timeline.plan.events if e.object == obj]
     grasps = [e.time for e in events if e.kind == "grasp"]
     releases = [
@@ -180,7 +207,7 @@ def _immediacy(timeline: Timeline, a: ScheduleRecord, b: ScheduleRecord, tol: fl
                 {**details, "segments_resting": resting, "release_events": [e.index for e in releases]},
             )
         )
-    held = timeline.segments[timeline.segment_at(a.end)].holding(obj)
+    held = timeline.held_in(timeline.segment_at(a.end), obj)
     arms = held.holders if held is not None else frozenset()
     if not arms <= b.agents:
         names = "+".join(sorted(x.value for x in arms))

@@ -1,11 +1,16 @@
 """Where every object is at every instant, rebuilt from the file alone.
 
-The validator's own reading of the plan: an object held during a segment is at
-its carrying arm's end-effector pose (forward kinematics of the file's
-trajectory) times ``ee_to_object``; an object not held rests where it was last
-let go (the hand's pose at that release), or at the problem's initial pose.
-Grasps and releases are where the ``held`` lists of consecutive segments
-differ; the file's ``events`` are checked against them, not trusted.
+The validator's own reading of the plan: an object held is at its carrying
+arm's end-effector pose (forward kinematics of the file's trajectory) times
+``ee_to_object``; an object not held rests where it was last let go (the hand's
+pose at that release), or at the problem's initial pose.
+
+Segments may overlap in time (parallel execution). A segment's ``held`` list
+says what the robot holds from the segment's start until the next segment (in
+start order) starts: that stretch is *epoch* ``i``. In a sequential plan an
+epoch is its segment. The world changes only where segments start: grasps and
+releases are where the lists of consecutive segments differ; the file's
+``events`` are checked against them, not trusted.
 """
 
 from __future__ import annotations
@@ -72,6 +77,7 @@ class Timeline:
         self._ee_ids = {arm: int(robot.model.getFrameId(robot.ee_frames[arm])) for arm in ARMS}
         self.initial: dict[str, Pose] = {o.name: o.pose for o in problem.objects}
         self.rest: list[dict[str, Pose]] = []
+        self.held: list[dict[str, Held]] = []
         self.transitions: list[Transition] = []
         self._rebuild()
         self.final: dict[str, Pose] = self._final()
@@ -101,27 +107,47 @@ class Timeline:
         return Pose.from_se3(self.ee_poses(q)[held.arm] * held.ee_to_object.to_se3())
 
     # ------------------------------------------------------------------ objects
+    def lane_next(self, segment: int) -> int | None:
+        """The next segment of the same task, if any."""
+        task = self.segments[segment].task
+        return next((s.index for s in self.segments[segment + 1 :] if s.task == task), None)
+
+    def lane_previous(self, segment: int) -> int | None:
+        """The previous segment of the same task, if any."""
+        task = self.segments[segment].task
+        return next((s.index for s in reversed(self.segments[:segment]) if s.task == task), None)
+
     def segment_at(self, t: float) -> int:
-        """The segment running at ``t``: the one that ends at ``t`` when ``t`` is a boundary."""
+        """The epoch at ``t``: the last segment that starts before ``t`` (0 up to the first start)."""
+        i = 0
         for seg in self.segments:
-            if seg.start < t <= seg.end:
-                return seg.index
-        return 0 if t <= self.segments[0].start else len(self.segments) - 1
+            if seg.start < t:
+                i = seg.index
+        return i
+
+    def held_in(self, epoch: int, name: str) -> Held | None:
+        """How an object is held in an epoch, if it is."""
+        return self.held[epoch].get(name)
 
     def object_pose(self, name: str, t: float) -> Pose:
         """An object's world pose at time ``t`` [s]."""
-        if t > self.segments[-1].end:
+        if t > self.last_end:
             return self.final[name]
         i = self.segment_at(t)
-        held = self.segments[i].holding(name)
+        held = self.held_in(i, name)
         if held is not None:
             return self.held_pose(held, self.q_at(t))
         return self.rest[i][name]
 
     def holders_at(self, name: str, segment: int) -> frozenset[Agent]:
-        """The arms holding an object during a segment (empty when it rests)."""
-        held = self.segments[segment].holding(name)
+        """The arms holding an object in an epoch (empty when it rests)."""
+        held = self.held_in(segment, name)
         return held.holders if held is not None else frozenset()
+
+    @property
+    def last_end(self) -> float:
+        """When the last segment ends [s]."""
+        return max(s.end for s in self.segments)
 
     def _rebuild(self) -> None:
         rest = dict(self.initial)
@@ -130,23 +156,23 @@ class Timeline:
             prev = self.segments[seg.index - 1] if seg.index > 0 else None
             for name in names:
                 before = self.holders_at(name, prev.index) if prev is not None else frozenset()
-                now = self.holders_at(name, seg.index)
-                if before == now:
+                now = seg.holding(name)
+                if before == (now.holders if now is not None else frozenset()):
                     continue
                 if before:
                     assert prev is not None
                     held = prev.holding(name)
                     assert held is not None
-                    rest[name] = self.held_pose(held, self.q_at(prev.end))
+                    rest[name] = self.held_pose(held, self.q_at(seg.start))
                     self.transitions.append(Transition(seg.start, "release", name, before, seg.index))
-                if now:
-                    self.transitions.append(Transition(seg.start, "grasp", name, now, seg.index))
+                if now is not None:
+                    self.transitions.append(Transition(seg.start, "grasp", name, now.holders, seg.index))
+            self.held.append({h.object: h for h in seg.held})
             self.rest.append(dict(rest))
 
     def _final(self) -> dict[str, Pose]:
-        last = self.segments[-1]
-        q_end = self.q_at(last.end)
+        q_end = self.q_at(self.last_end)
         out = dict(self.rest[-1])
-        for held in last.held:
+        for held in self.held[-1].values():
             out[held.object] = self.held_pose(held, q_end)
         return out

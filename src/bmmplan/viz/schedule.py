@@ -70,7 +70,11 @@ def draw_schedule(data: Mapping[str, Any]) -> Figure:
     ax.grid(axis="x", color="0.88", linewidth=0.8)
     ax.set_axisbelow(True)
     name = data.get("problem", {}).get("name", "")
-    ax.set_title(f"{name}: plan execution time {cost:.2f} s  ({data.get('mode', '')} mode)", fontsize=12)
+    title = f"{name}: plan execution time {cost:.2f} s"
+    execution = data.get("execution", {})
+    if execution.get("layout") == "parallel":
+        title += f", arms in parallel ({float(execution['sequential_time_s']):.2f} s end to end)"
+    ax.set_title(f"{title}  ({data.get('mode', '')} mode)", fontsize=12)
     _legend(ax)
     _label_bars(fig, ax, schedule, colours)
     return fig

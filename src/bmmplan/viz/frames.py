@@ -93,10 +93,10 @@ def object_poses(
 ) -> dict[str, FloatArray]:
     """Every object's world pose at each instant.
 
-    While an object is held (docs/solution-format.md#held-objects: a segment's
-    ``held`` list speaks for its task's arms, so two arms may hold objects in
-    overlapping segments), its pose is the carrying arm's end-effector pose
-    times ``ee_to_object``; otherwise it rests at the pose of its latest
+    While the segment started last holds an object (a segment's ``held`` list is
+    the world until the next segment starts, both arms' objects where tasks run
+    in parallel), its pose is the carrying arm's end-effector pose times
+    ``ee_to_object``; otherwise it rests at the pose of its latest
     grasp or release event, or at its initial pose.
 
     Args:
@@ -111,35 +111,19 @@ def object_poses(
     """
     segments: Sequence[Mapping[str, Any]] = data.get("segments", [])
     starts = [float(s["start"]) for s in segments]
-    epochs = _held_epochs(data)
     out = {o.name: np.empty((len(times), 4, 4)) for o in problem.objects}
     rest = _Resting(data, problem)
     for k, t in enumerate(times):
-        held: Mapping[str, Mapping[str, Any]] = {}
+        held: dict[str, Mapping[str, Any]] = {}
         if segments:
-            held = epochs[max(0, bisect.bisect_right(starts, float(t)) - 1)]
+            seg = segments[max(0, bisect.bisect_right(starts, float(t)) - 1)]
+            held = {h["object"]: h for h in seg["held"]}
         for name, poses in out.items():
             if name in held:
                 ee = robot.ee_pose(qs[k], Agent(held[name]["arm"]))
                 poses[k] = (ee * parse_pose(held[name]["ee_to_object"]).to_se3()).homogeneous
             else:
                 poses[k] = rest.at(name, float(t))
-    return out
-
-
-def _held_epochs(data: Mapping[str, Any]) -> list[dict[str, Mapping[str, Any]]]:
-    """What is held from each segment's start to the next one's: a segment's list sets the
-    objects it names and lets go of those its task's arms held and it does not name."""
-    agents = {r["task"]: set(str(r["agents"]).split("+")) for r in data.get("schedule", [])}
-    holding: dict[str, Mapping[str, Any]] = {}
-    out = []
-    for seg in data.get("segments", []):
-        arms = (agents.get(seg["task"], set()) | set(str(seg["agents"]).split("+"))) - {"base"}
-        listed = {h["object"]: h for h in seg["held"]}
-        for name in [n for n, h in holding.items() if n not in listed and arms & set(h["holders"])]:
-            del holding[name]
-        holding.update(listed)
-        out.append(dict(holding))
     return out
 
 

@@ -31,7 +31,15 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("world",),  # the world as tasks change it; the key-frame records assignment hands motion
     ("assignment",),  # who does each task, and whether they can (spatial checks)
     ("motion",),  # how: trajectories for a window's key frames
-    ("plan", "parallel", "solution", "search", "search_setup", "search_result", "api"),  # the two-layer search
+    (
+        "plan",
+        "parallel",
+        "solution",
+        "search",
+        "search_setup",
+        "search_result",
+        "api",
+    ),  # the two-layer search
     ("validation",),  # the independent check of a plan file
     ("viz",),  # views of a solution
     ("bench", PACKAGE),  # benchmark runs; the public API

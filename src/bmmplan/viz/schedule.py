@@ -4,6 +4,8 @@ Each task gets a colour. On every agent row of its agent set it has a bar per
 segment (transit, approach and retreat lighter; lift, carry and place full), and a container task's holding
 time (after its own motion, while its embedded tasks run) is hatched. Grasps and
 releases are marked on the arms' rows; windows are separated by dashed lines.
+Where tasks run in parallel, the arms' bars overlap in time and the title gives
+the plan's time end to end as well.
 """
 
 from __future__ import annotations

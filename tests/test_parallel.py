@@ -14,7 +14,6 @@ from bmmplan.parallel.clearance import Clearance
 from bmmplan.problem.loading import load_problem
 from bmmplan.problem.model import Problem
 from bmmplan.robot.agents import Agent
-from bmmplan.robot.checker_cache import CheckerCache
 from bmmplan.robot.robot import Robot
 from bmmplan.scenarios import scenario_description, scenario_path
 from bmmplan.search_result import SearchResult
@@ -106,7 +105,7 @@ def test_compacting_the_sequential_plan_gives_the_parallel_one(
 ) -> None:
     """Compaction is a function of the sequential plan: applied to it, it gives the parallel plan's times."""
     assert sequential.plan is not None and parallel.plan is not None
-    plan = compact(sequential.plan, sort_parts, robot, CheckerCache(robot), sequential.plan.trajectory.start)
+    plan = compact(sequential.plan, sort_parts, robot, sequential.plan.trajectory.start)
     assert plan.cost == pytest.approx(parallel.plan.cost, abs=1e-9)
     assert [r.task for r in plan.schedule] == [r.task for r in parallel.plan.schedule]
     assert [r.start for r in plan.schedule] == pytest.approx([r.start for r in parallel.plan.schedule])
@@ -118,5 +117,5 @@ def test_a_task_whose_overlap_collides_keeps_its_sequential_place(
     """When every shifted start collides, no task moves: the plan stays sequential."""
     assert sequential.plan is not None
     monkeypatch.setattr(Clearance, "clears", lambda *args, **kwargs: False)
-    plan = compact(sequential.plan, sort_parts, robot, CheckerCache(robot), sequential.plan.trajectory.start)
+    plan = compact(sequential.plan, sort_parts, robot, sequential.plan.trajectory.start)
     assert plan is sequential.plan and not plan.parallel

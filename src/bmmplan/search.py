@@ -295,7 +295,7 @@ class TwoLayerSearch:
         plan = Plan.build(self.problem, branches, plans, parts.motion_start.q)
         if not self.settings.parallel:
             return plan
-        return compact(plan, self.problem, self.robot, parts.motion.checkers, plan.trajectory.start)
+        return compact(plan, self.problem, self.robot, plan.trajectory.start)
 
     def _window_motion(
         self, j: int, nodes: tuple[Node, ...], state: WorldState, deadline: float

@@ -13,7 +13,8 @@ can, task by task in the sequential order:
   the whole robot, so a task with the base overlaps nothing;
 - at a start where its motion, timed, clears the other arm and what the
   overlapping tasks hold or have moved: every configuration of the overlap,
-  every :data:`CHECK_DT` seconds, is checked for contact between this task's arm
+  every :data:`CHECK_DT` seconds, is checked for bodies closer than
+  :data:`CLEARANCE` between this task's arm
   links and objects and the other arm's links and the overlapping tasks' objects.
   A start that collides is put off to the next instant an overlapping task
   ends; at the latest the task starts when every earlier task has ended, where
@@ -33,7 +34,7 @@ import logging
 import numpy as np
 
 from bmmplan.parallel.blocks import Block, Placed, blocks_of, conflicts
-from bmmplan.parallel.clearance import CHECK_DT, Clearance, Composer
+from bmmplan.parallel.clearance import CHECK_DT, CLEARANCE, Clearance, Composer
 from bmmplan.parallel.compose import compose, world_at
 from bmmplan.plan import Plan, TimedSegment, records_of
 from bmmplan.problem.model import Problem
@@ -43,16 +44,27 @@ from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["CHECK_DT", "Block", "Placed", "blocks_of", "compact", "compose", "conflicts"]
+__all__ = ["CHECK_DT", "CLEARANCE", "Block", "Placed", "blocks_of", "compact", "compose", "conflicts"]
 
 
-def compact(plan: Plan, problem: Problem, robot: Robot, checkers: CheckerCache, q_start: np.ndarray) -> Plan:
-    """The plan with independent tasks overlapping (module docstring); ``plan`` itself
-    when its tasks cannot be cut into blocks."""
+def compact(plan: Plan, problem: Problem, robot: Robot, q_start: np.ndarray) -> Plan:
+    """The plan with independent tasks overlapping (module docstring).
+
+    Args:
+        plan: the sequential plan, its segments end to end.
+        problem: its problem (relations, objects).
+        robot: its robot.
+        q_start: the configuration it starts at, shape (nq,).
+
+    Returns:
+        The compacted plan, its ``sequential_cost`` the input's cost; ``plan``
+        itself when no task can start earlier or its tasks' segments are not
+        contiguous.
+    """
     blocks = blocks_of(plan, problem)
     if blocks is None or len(blocks) < 2:
         return plan
-    clearance = Clearance(problem, robot, checkers)
+    clearance = Clearance(problem, robot, CheckerCache(robot, CLEARANCE))
     composer = Composer(robot, q_start)
     placed: list[Placed] = []
     for block in blocks:

@@ -20,6 +20,10 @@ logger = logging.getLogger(__name__)
 CHECK_DT = 0.005
 """Time step [s] between the configurations of an overlap that are collision-checked."""
 
+CLEARANCE = 0.01
+"""Distance [m] the overlapping tasks' bodies keep from each other: the check looks at
+instants :data:`CHECK_DT` apart, and the bodies may not graze in between."""
+
 
 class Composer:
     """The full configuration at any instant of a partly placed schedule."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bmmplan.plan import Plan, TimedSegment
-from bmmplan.problem.model import Problem
+from bmmplan.problem.model import Problem, RelationKind
 from bmmplan.robot.agents import Agent
 from bmmplan.world.state import WorldState
 
@@ -70,9 +70,7 @@ def blocks_of(plan: Plan, problem: Problem) -> list[Block] | None:
 
 
 def _containers(problem: Problem, task: str) -> tuple[str, ...]:
-    return tuple(
-        r.first for r in problem.network.relations if r.kind.value == "concurrence" and r.second == task
-    )
+    return tuple(r.first for r in problem.network.of_kind(RelationKind.CONCURRENCE) if r.second == task)
 
 
 def _object_groups(plan: Plan, problem: Problem) -> dict[str, frozenset[str]]:

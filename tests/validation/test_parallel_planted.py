@@ -24,12 +24,18 @@ Data = dict[str, Any]
 
 
 @pytest.fixture(scope="module")
-def parallel_text(tmp_path_factory: pytest.TempPathFactory) -> str:
-    """`bmmplan solve --no-viz` on sort_parts (parallel by default), once: its solution.json."""
+def solved_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """`bmmplan solve --no-viz` on sort_parts (parallel by default), once: its output folder."""
     out = tmp_path_factory.mktemp("sort_parts")
     result = CliRunner().invoke(app, ["solve", "--no-viz", "--seed", "0", "--out", str(out), "sort_parts"])
     assert result.exit_code == 0, result.output
-    return (out / "solution.json").read_text()
+    return out
+
+
+@pytest.fixture(scope="module")
+def parallel_text(solved_dir: Path) -> str:
+    """The solution.json of the solved run."""
+    return (solved_dir / "solution.json").read_text()
 
 
 @pytest.fixture

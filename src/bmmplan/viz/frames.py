@@ -93,8 +93,10 @@ def object_poses(
 ) -> dict[str, FloatArray]:
     """Every object's world pose at each instant.
 
-    While a segment holds an object, its pose is the carrying arm's end-effector
-    pose times ``ee_to_object``; otherwise it rests at the pose of its latest
+    While the segment started last holds an object (a segment's ``held`` list is
+    the world until the next segment starts, both arms' objects where tasks run
+    in parallel), its pose is the carrying arm's end-effector pose times
+    ``ee_to_object``; otherwise it rests at the pose of its latest
     grasp or release event, or at its initial pose.
 
     Args:

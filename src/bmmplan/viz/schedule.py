@@ -4,6 +4,8 @@ Each task gets a colour. On every agent row of its agent set it has a bar per
 segment (transit, approach and retreat lighter; lift, carry and place full), and a container task's holding
 time (after its own motion, while its embedded tasks run) is hatched. Grasps and
 releases are marked on the arms' rows; windows are separated by dashed lines.
+Where tasks run in parallel, the arms' bars overlap in time and the title gives
+the plan's time end to end as well.
 """
 
 from __future__ import annotations
@@ -70,7 +72,11 @@ def draw_schedule(data: Mapping[str, Any]) -> Figure:
     ax.grid(axis="x", color="0.88", linewidth=0.8)
     ax.set_axisbelow(True)
     name = data.get("problem", {}).get("name", "")
-    ax.set_title(f"{name}: plan execution time {cost:.2f} s  ({data.get('mode', '')} mode)", fontsize=12)
+    title = f"{name}: plan execution time {cost:.2f} s"
+    execution = data.get("execution", {})
+    if execution.get("layout") == "parallel":
+        title += f", arms in parallel ({float(execution['sequential_time_s']):.2f} s end to end)"
+    ax.set_title(f"{title}  ({data.get('mode', '')} mode)", fontsize=12)
     _legend(ax)
     _label_bars(fig, ax, schedule, colours)
     return fig

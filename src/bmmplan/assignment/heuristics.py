@@ -68,6 +68,8 @@ def task_rule(problem: Problem, task: TaskSpec, agent_set: AgentSet, state: Worl
         return PruneReason(
             Rule.TYPE_COUNT, f"a task for {task.agent_count} manipulator(s) cannot take {agent_set.name}"
         )
+    if task.motion is MotionKind.HANDOVER and agent_set.has_base:
+        return PruneReason(Rule.TYPE_COUNT, f"hand-over {task.name} is made by both arms, the base standing")
     if task.motion is MotionKind.STILL and task.base_post and not agent_set.has_base:
         return PruneReason(Rule.TYPE_COUNT, f"{task.name} moves the base while holding {task.object} still")
     pred = net.immediate_predecessor(task.name)

@@ -18,7 +18,7 @@ import pinocchio as pin
 from bmmplan.assignment.node import PruneReason, Rule
 from bmmplan.assignment.reach import Reach
 from bmmplan.geometry import FloatArray, Pose
-from bmmplan.problem.model import Grasp, Problem, TaskSpec
+from bmmplan.problem.model import Grasp, MotionKind, Problem, TaskSpec
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.checker_cache import CheckerCache
 from bmmplan.robot.collision import CollisionChecker
@@ -97,7 +97,7 @@ class LookAhead:
                 )
             )
         succ = net.immediate_successor(task.name)
-        if succ is not None and net.task(succ).agent_count > len(holding):
+        if _takes_over(self.problem, succ, len(holding)):
             obj = self.problem.object(task.object)
             needs.append(
                 (
@@ -125,7 +125,7 @@ class LookAhead:
                 for g in obj.grasps_for(arm):
                     return {arm: (emb.post[0] * g.object_to_ee).to_se3()}
         succ = net.immediate_successor(task.name)
-        if succ is not None and net.task(succ).agent_count > len(holding):
+        if _takes_over(self.problem, succ, len(holding)):
             obj = self.problem.object(task.object)
             for arm in free:
                 for g in obj.grasps_for(arm):
@@ -188,3 +188,12 @@ class LookAhead:
                 idx = list(self.robot.indices(arm))
                 seed[idx] = q[idx]
         return seed
+
+
+def _takes_over(problem: Problem, succ: str | None, holding: int) -> bool:
+    """True when the next task takes the object with more arms where it is now (a hand-over
+    task moves it to where both arms reach first)."""
+    if succ is None:
+        return False
+    nxt = problem.network.task(succ)
+    return nxt.agent_count > holding and nxt.motion is not MotionKind.HANDOVER

@@ -6,7 +6,8 @@ for one arm alone, numerical IK otherwise), the lift off the support, the post k
 frame (with the path there when the task prescribes one,
 :mod:`bmmplan.assignment.prescribed`, followed here so that the node's end key
 frame is the one the motion layer will reach), the straight approaches and the
-place (:mod:`bmmplan.assignment.pick_place`). After a task that moves the base, the
+place (:mod:`bmmplan.assignment.pick_place`); a hand-over's key frames come from
+:mod:`bmmplan.assignment.handover`. After a task that moves the base, the
 look-ahead (:mod:`bmmplan.assignment.lookahead`) keeps what comes next within
 reach of the free arm.
 """
@@ -22,6 +23,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from bmmplan.assignment.handover import Handover
 from bmmplan.assignment.heuristics import grasp_options, grip_candidates
 from bmmplan.assignment.lookahead import LookAhead
 from bmmplan.assignment.node import PruneReason, Rule
@@ -88,6 +90,7 @@ class SpatialChecker:
         self.pick_place = PickPlace(
             robot, problem, numeric, self.checkers, self.settings.constrained, self.settings.handling
         )
+        self.handover = Handover(robot, problem, self.reach, self.pick_place, self.checkers, self._tick)
         self._deadline = math.inf
 
     def check(
@@ -128,6 +131,11 @@ class SpatialChecker:
                 Rule.PRE_CONDITION, f"{task.object} is not at any pre pose of {task.name}", pre_pose
             )
             return self._done(SpatialOutcome(None, reason))
+        if task.motion is MotionKind.HANDOVER:
+            found = self.handover.check(task, agent_set, state)
+            if isinstance(found, PruneReason):
+                return self._done(SpatialOutcome(None, found))
+            return self._done(SpatialOutcome(found, None))
         first: PruneReason | None = None
         for arms in grip_candidates(self.problem, task, agent_set, state):
             for grips in grasp_options(self.problem, task, arms, state):
@@ -422,7 +430,7 @@ def symbolic_keyframes(
         return None
     grips = grasp_options(problem, task, arms_options[0], state)[0]
     pre = state.pose(task.object)
-    post = pre if task.motion is MotionKind.STILL else task.post[0]
+    post = pre if task.motion is MotionKind.STILL or not task.post else task.post[0]
     holding = state.holding(task.object)
     held = holding.arms if holding else frozenset()
     none = np.zeros(0)

@@ -243,6 +243,8 @@ class WindowPlanner:
         """Append one step's segments; why one failed, else ``None``."""
         assert step.task is not None
         task = self.problem.network.task(step.task)
+        # where the arms close on the object (a hand-over's transit moves it there in one hand)
+        grasping = state.with_pose(task.object, kf.pre_pose)
         if kf.approach:
             checker = self._checker(state)
             goal = kf.q_pregrasp if kf.q_pregrasp is not None else kf.q_pre
@@ -250,8 +252,8 @@ class WindowPlanner:
             if isinstance(seg, MotionFailure):
                 return seg
             segments.append(seg)
-            segments += [self._straight(step, m, state) for m in kf.approaches]
-        carrying = holding_state(self.problem, state, task, kf.grips)
+            segments += [self._straight(step, m, grasping) for m in kf.approaches]
+        carrying = holding_state(self.problem, grasping, task, kf.grips)
         if kf.lift is not None:
             segments.append(self._straight(step, kf.lift, carrying))
         checker = self._checker(carrying)

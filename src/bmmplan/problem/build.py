@@ -235,7 +235,10 @@ class _Context:
                 f"{field}.object", f"unknown object {spec.object!r}; known objects: {names}", "an object name"
             )
         obj, motion = known[spec.object], MotionKind(spec.motion)
-        if spec.agents.count == 2 and not _two_arm_grasps(obj):
+        count = self.agent_count(spec, field, motion)
+        if spec.post is None and motion is not MotionKind.HANDOVER:
+            raise self.error(f"{field}.post", "required key is missing", "a list of poses")
+        if count == 2 and not _two_arm_grasps(obj):
             raise self.error(
                 f"{field}.agents.count",
                 f"the task needs two arms but object {obj.name!r} has no pair of grasps, one for each arm",
@@ -254,7 +257,8 @@ class _Context:
                 f"base_post is only for motion: still or free, not {spec.motion}",
                 "no base_post, or motion: still or free",
             )
-        pre, post = _distinct(to_pose(p) for p in spec.pre), _distinct(to_pose(p) for p in spec.post)
+        pre = _distinct(to_pose(p) for p in spec.pre)
+        post = _distinct(to_pose(p) for p in spec.post or ())
         keyframes = tuple(to_pose(p) for p in spec.keyframes)
         for key, poses in (("pre", pre), ("post", post), ("keyframes", keyframes)):
             for k, pose in enumerate(poses):
@@ -271,12 +275,24 @@ class _Context:
             post,
             pre,
             spec.agents.type,
-            spec.agents.count,
+            count,
             motion,
             keyframes,
             _distinct((b[0], b[1], b[2]) for b in spec.base_post),
             spec.hold,
         )
+
+    def agent_count(self, spec: TaskFileSpec, field: str, motion: MotionKind) -> int:
+        """The task's number of arms: a hand-over takes two (its default), any other the file's."""
+        if motion is not MotionKind.HANDOVER:
+            return spec.agents.count
+        if "agents" in spec.model_fields_set and spec.agents.count != 2:
+            raise self.error(
+                f"{field}.agents.count",
+                "a hand-over passes the object from one arm to the other: it needs both arms",
+                "agents.count: 2 (the default of motion: handover), or no agents key",
+            )
+        return 2
 
     def contact(self, pair: list[str], field: str, bodies: tuple[str, ...]) -> frozenset[str]:
         a, b = pair

@@ -257,7 +257,8 @@ def _dump_task(task: TaskSpec) -> dict[str, Any]:
     }
     if task.pre:
         out["pre"] = [p.as_list() for p in task.pre]
-    out["post"] = [p.as_list() for p in task.post]
+    if task.post:
+        out["post"] = [p.as_list() for p in task.post]
     if task.keyframes:
         out["keyframes"] = [p.as_list() for p in task.keyframes]
     if task.base_post:

@@ -21,6 +21,7 @@ class MotionKind(enum.Enum):
     LINEAR = "linear"  # a straight line (drilling, pulling out of a box)
     STILL = "still"  # the object must not move (held while the base moves)
     KEYFRAMES = "keyframes"  # through the task's explicit key frames, in order
+    HANDOVER = "handover"  # passed from the arm that holds it to the other arm
 
 
 class RelationKind(enum.Enum):
@@ -102,10 +103,12 @@ class TaskSpec:
         name: unique task name.
         object: the object's name.
         agent_type: the kind of agent needed (``manipulator``).
-        agent_count: how many arms hold the object (1 or 2).
+        agent_count: how many arms hold the object (1 or 2; a hand-over takes 2).
         pre: poses the object may be in at the start; empty means "wherever it is
             when the task starts".
-        post: poses the object may end in (at least one).
+        post: poses the object may end in (at least one), except for a
+            ``HANDOVER``: the poses the hand-over may happen at, empty when the
+            planner finds one in front of the robot.
         motion: how the object travels between them.
         keyframes: intermediate object poses for ``KEYFRAMES`` motion.
         base_post: base poses (x [m], y [m], yaw [rad]) the robot ends the task

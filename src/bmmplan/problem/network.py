@@ -12,7 +12,7 @@ from collections import defaultdict, deque
 
 from bmmplan.errors import ProblemError
 from bmmplan.geometry import Pose, pose_distance
-from bmmplan.problem.model import Relation, RelationKind, TaskNetwork
+from bmmplan.problem.model import MotionKind, Relation, RelationKind, TaskNetwork
 
 # The keys a relation uses in a problem file for its first and second task.
 RELATION_FIELDS: dict[RelationKind, tuple[str, str]] = {
@@ -41,6 +41,7 @@ def check_network(network: TaskNetwork, *, source: str = "") -> None:
     """
     _check_names(network, source)
     _check_immediacy(network, source)
+    _check_handover(network, source)
     _check_concurrence(network, source)
     _check_order(network, source)
 
@@ -125,6 +126,33 @@ def _check_immediacy(network: TaskNetwork, source: str) -> None:
                 f"{b.name!r} takes its object over from {a.name!r} (relations[{i}]) but none of its pre poses is a post pose of {a.name!r}",
                 f"a pre pose shared with {a.name}.post, or no pre",
             )
+
+
+def _check_handover(network: TaskNetwork, source: str) -> None:
+    """A hand-over takes its object from a one-arm task that holds it and gives it on to
+    a one-arm task that holds it next (immediacy both ways): it passes it from one hand
+    to the other, never from or onto a support."""
+    for i, t in enumerate(network.tasks):
+        if t.motion is not MotionKind.HANDOVER:
+            continue
+        for into, other in ((True, network.immediate_predecessor(t.name)), (False, network.immediate_successor(t.name))):
+            which = "takes its object from" if into else "gives its object on to"
+            if other is None:
+                raise _err(
+                    source,
+                    f"tasks[{i}].motion",
+                    f"hand-over {t.name!r} {which} no task: it needs an immediacy "
+                    + ("into it from the task that holds the object" if into else "out of it to the task that holds it next"),
+                    "immediacy relations into and out of a hand-over, from and to one-arm tasks",
+                )
+            if network.task(other).agent_count != 1:
+                raise _err(
+                    source,
+                    f"tasks[{i}].motion",
+                    f"hand-over {t.name!r} {which} {other!r}, which holds the object with two arms; "
+                    "a hand-over passes it from one arm to the other",
+                    "one-arm tasks (agents.count: 1) before and after a hand-over",
+                )
 
 
 def same_pose(a: Pose, b: Pose) -> bool:

@@ -324,8 +324,10 @@ class TaskFileSpec(FileModel):
     pre: list[PoseValues] = Field(
         default_factory=list, max_length=MAX_POSES, description="empty: wherever the object is"
     )
-    post: list[PoseValues] = Field(min_length=1, max_length=MAX_POSES)
-    motion: Literal["free", "linear", "still", "keyframes"] = "free"
+    post: Annotated[list[PoseValues], Field(min_length=1, max_length=MAX_POSES)] | None = Field(
+        None, description="required, except for motion: handover (where the planner then picks the pose)"
+    )
+    motion: Literal["free", "linear", "still", "keyframes", "handover"] = "free"
     keyframes: list[PoseValues] = Field(
         default_factory=list, max_length=MAX_POSES, description="for motion: keyframes"
     )

@@ -15,6 +15,9 @@ Poses are compared within ``object_position_tolerance`` (1 mm) and
   ends (and a still task with ``base_post`` ends with the base at one of them).
 - ``pre-pose``: a task with ``pre`` poses starts with its object at one of them.
 - ``still``: a still task's object does not move while the task runs.
+- ``handover``: a hand-over task's object is held by one arm alone in its first
+  segment, by both arms in one of its segments, and by the other arm alone in its
+  last (a hand-over without ``post`` poses may end anywhere).
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from bmmplan.validation.plan_file import ScheduleRecord
 from bmmplan.validation.report import FamilyResult, ValidationSettings, Violation
 from bmmplan.validation.timeline import Timeline
 
-CHECKS = ("teleport", "events", "post-pose", "pre-pose", "still")
+CHECKS = ("teleport", "events", "post-pose", "pre-pose", "still", "handover")
 
 
 def check_objects(timeline: Timeline, settings: ValidationSettings) -> FamilyResult:
@@ -188,7 +191,9 @@ def _task_poses(
     details = {"task": task.name, "object": task.object}
     if task.motion is MotionKind.STILL:
         out += _still(timeline, task, record, settings)
-    else:
+    if task.motion is MotionKind.HANDOVER:
+        out += _handover(timeline, task, record, settings)
+    if task.motion is not MotionKind.STILL and task.post:
         end_pose = timeline.object_pose(task.object, record.end)
         out += _among(
             "post-pose",
@@ -275,5 +280,28 @@ def _base_post(
             record.end,
             f"{task.name} ends with the base at {base.round(4).tolist()}, at none of its base_post poses",
             {"task": task.name, "base": base.tolist(), "base_post": [list(b) for b in task.base_post]},
+        )
+    ]
+
+
+def _handover(
+    timeline: Timeline, task: TaskSpec, record: ScheduleRecord, settings: ValidationSettings
+) -> list[Violation]:
+    """One arm alone at the start, both at once, the other alone at the end (see the module)."""
+    tol = settings.time_tolerance
+    inside = [s.index for s in timeline.segments if s.start >= record.start - tol and s.end <= record.end + tol]
+    holders = [timeline.holders_at(task.object, i) for i in inside]
+    first, last = (holders[0], holders[-1]) if holders else (frozenset(), frozenset())
+    passed = len(first) == 1 and len(last) == 1 and first != last
+    if passed and any(len(h) == 2 for h in holders):
+        return []
+    names = ["+".join(sorted(a.value for a in h)) or "none" for h in holders]
+    return [
+        Violation(
+            "handover",
+            record.start,
+            f"{task.name} does not pass {task.object} from one arm to the other: "
+            f"its segments' holders are {', '.join(names) or 'no segment'}",
+            {"task": task.name, "object": task.object, "holders": names},
         )
     ]

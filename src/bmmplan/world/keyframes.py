@@ -69,7 +69,8 @@ class KeyFrames:
         grips: (arm, grasp) of every arm holding the object during the task,
             carrying arm first.
         approach: arms that must move to the object and close on it first.
-        pre_pose: the object's world pose at the start.
+        pre_pose: the object's world pose where the task takes hold of it: at the
+            start, except in a hand-over (where the receiving arm closes on it).
         post_pose: the object's world pose at the end.
         path: for constrained tasks, the joint path to ``q_post``, shape (m, nq),
             found by following the object's prescribed path; it starts at

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from bmmplan.geometry import FloatArray, Pose
-from bmmplan.problem.model import Grasp, Problem, TaskSpec
+from bmmplan.problem.model import Grasp, MotionKind, Problem, TaskSpec
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.world.state import Assignment, Holding, WorldState
 
@@ -19,13 +19,16 @@ def advance(
 ) -> WorldState:
     """The world after ``task`` ran with ``agent_set`` and the given grips.
 
-    The object ends at ``post_pose``. It stays in the hand when an immediacy
+    The object ends at ``post_pose``. A hand-over's grips are the giving arm's, then
+    the receiving arm's: only the receiving arm holds it after. It stays in the hand when an immediacy
     relation hands it to a next task, or while the task contains embedded tasks
     not yet done (it is then held still); otherwise it is released. Finishing a
     task may also end the hold of a container whose embedded tasks are now all
     done.
     """
     net = problem.network
+    if task.motion is MotionKind.HANDOVER:  # the giving arm (first) lets go: the other keeps it
+        grips = grips[1:]
     assignments = (*state.assignments, Assignment(task.name, agent_set, tuple(a for a, _ in grips)))
     done = frozenset(a.task for a in assignments)
     holdings = [h for h in state.holdings if h.object != task.object]

@@ -186,7 +186,7 @@ CASES = [
         "unknown motion",
         put("tasks.1.motion", "teleport"),
         "tasks[1].motion",
-        "expected 'free', 'linear', 'still' or 'keyframes', got 'teleport'",
+        "expected 'free', 'linear', 'still', 'keyframes' or 'handover', got 'teleport'",
     ),
     Case("task without post", drop("tasks.1.post"), "tasks[1].post", "required key is missing"),
     Case(
@@ -410,6 +410,32 @@ CASES = [
         put("tasks.1.hold", True),
         "tasks[1].hold",
         "'pick_tool' holds its object but contains no task",
+    ),
+    Case(
+        "hand-over with one arm",
+        lambda r: (put("tasks.1.motion", "handover")(r), put("tasks.1.agents", {"count": 1})(r)),
+        "tasks[1].agents.count",
+        "a hand-over passes the object from one arm to the other: it needs both arms",
+    ),
+    Case(
+        "hand-over to no task",
+        lambda r: (
+            put("tasks.2.motion", "handover")(r),
+            put("tasks.2.hold", False)(r),
+            r["relations"].pop(2),
+        ),
+        "tasks[2].motion",
+        "hand-over 'hold_part' gives its object on to no task",
+    ),
+    Case(
+        "hand-over from no task",
+        lambda r: (
+            put("tasks.1.motion", "handover")(r),
+            relate(type="immediacy", frm="pick_tool", to="attach_part")(r),
+            r["relations"].pop(1),
+        ),
+        "tasks[1].motion",
+        "hand-over 'pick_tool' takes its object from no task",
     ),
 ]
 

@@ -135,14 +135,21 @@ def _check_handover(network: TaskNetwork, source: str) -> None:
     for i, t in enumerate(network.tasks):
         if t.motion is not MotionKind.HANDOVER:
             continue
-        for into, other in ((True, network.immediate_predecessor(t.name)), (False, network.immediate_successor(t.name))):
+        for into, other in (
+            (True, network.immediate_predecessor(t.name)),
+            (False, network.immediate_successor(t.name)),
+        ):
             which = "takes its object from" if into else "gives its object on to"
             if other is None:
                 raise _err(
                     source,
                     f"tasks[{i}].motion",
                     f"hand-over {t.name!r} {which} no task: it needs an immediacy "
-                    + ("into it from the task that holds the object" if into else "out of it to the task that holds it next"),
+                    + (
+                        "into it from the task that holds the object"
+                        if into
+                        else "out of it to the task that holds it next"
+                    ),
                     "immediacy relations into and out of a hand-over, from and to one-arm tasks",
                 )
             if network.task(other).agent_count != 1:

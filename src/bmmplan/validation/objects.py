@@ -289,7 +289,9 @@ def _handover(
 ) -> list[Violation]:
     """One arm alone at the start, both at once, the other alone at the end (see the module)."""
     tol = settings.time_tolerance
-    inside = [s.index for s in timeline.segments if s.start >= record.start - tol and s.end <= record.end + tol]
+    inside = [
+        s.index for s in timeline.segments if s.start >= record.start - tol and s.end <= record.end + tol
+    ]
     holders = [timeline.holders_at(task.object, i) for i in inside]
     first, last = (holders[0], holders[-1]) if holders else (frozenset(), frozenset())
     passed = len(first) == 1 and len(last) == 1 and first != last

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from bmmplan.assignment.carry import TwoArmCarry
 from bmmplan.assignment.handover import Handover
 from bmmplan.assignment.heuristics import grasp_options, grip_candidates
 from bmmplan.assignment.lookahead import LookAhead
@@ -89,6 +90,9 @@ class SpatialChecker:
         self.lookahead = LookAhead(robot, problem, self.reach, self.checkers, self._tick)
         self.pick_place = PickPlace(
             robot, problem, numeric, self.checkers, self.settings.constrained, self.settings.handling
+        )
+        self.carry = TwoArmCarry(
+            robot, problem, self.reach, self.pick_place, self.settings, self.stats, self._tick
         )
         self.handover = Handover(robot, problem, self.reach, self.pick_place, self.checkers, self._tick)
         self._deadline = math.inf
@@ -290,6 +294,13 @@ class SpatialChecker:
 
         if task.motion is MotionKind.FREE and len(grips) == 1:
             return self._post_free(task, agent_set, q_carry, grips, checker, carrying, frames)
+        if task.motion is MotionKind.FREE:
+            lifted = q_carry is not q_pre
+            start = pre_pose.translated(0.0, 0.0, self.problem.lift) if lifted else pre_pose
+            found = self.carry.post(task, agent_set, q_carry, grips, start, checker, carrying, frames)
+            if isinstance(found, PruneReason):
+                return SpatialOutcome(None, found)
+            return SpatialOutcome(found, None)
         return self._post_prescribed(
             task, agent_set, q_pre, q_carry, grips, pre_pose, checker, carrying, frames
         )
@@ -370,15 +381,7 @@ class SpatialChecker:
                     Rule.CONSTRAINED, f"{task.motion.value} path: {res.message}", res.failed_pose
                 )
                 continue
-            kf = frames(res.path[-1], post, res.path, q_via)
-            if task.motion is not MotionKind.FREE or not places(self.problem, task):
-                return SpatialOutcome(kf, None)
-            # a free two-arm carry travels above its post pose, then is set down
-            set_down = self.pick_place.lower(task, agent_set, grips, post, res.path[-1], carrying)
-            if isinstance(set_down, PruneReason):
-                first = first or set_down
-                continue
-            return SpatialOutcome(dataclasses.replace(kf, q_post=set_down.end, place=set_down), None)
+            return SpatialOutcome(frames(res.path[-1], post, res.path, q_via), None)
         return SpatialOutcome(None, first)
 
     def _ik_with_lookahead(

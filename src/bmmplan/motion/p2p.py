@@ -23,13 +23,10 @@ OMPL's console output is routed to this module's logger for the duration of a ca
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import logging
-import os
-import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,14 +36,13 @@ import ompl.util as ou
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
+from bmmplan.paths.ompl_logs import ompl_logging_to
 from bmmplan.paths.result import MotionResult, MotionStatus, invalid_step, path_length
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)
-
-_RESEED_NOTICE = "Random number generation already started"
 
 
 @dataclass(frozen=True)
@@ -103,42 +99,6 @@ def planner_names() -> tuple[str, ...]:
     return tuple(
         n for n in dir(og) if isinstance(getattr(og, n), type) and issubclass(getattr(og, n), ob.Planner)
     )
-
-
-@contextlib.contextmanager
-def ompl_logging_to(target: logging.Logger) -> Iterator[None]:
-    """Route OMPL's console output to ``target`` while the block runs."""
-    fd, name = tempfile.mkstemp(prefix="bmmplan-ompl-", suffix=".log")
-    os.close(fd)
-    previous_level = ou.getLogLevel()
-    handler = ou.OutputHandlerFile(name)
-    ou.useOutputHandler(handler)
-    ou.setLogLevel(ou.LogLevel.LOG_DEBUG if target.isEnabledFor(logging.DEBUG) else ou.LogLevel.LOG_WARN)
-    try:
-        yield
-    finally:
-        ou.restorePreviousOutputHandler()
-        ou.setLogLevel(previous_level)
-        del handler
-        with open(name, encoding="utf-8", errors="replace") as f:
-            text = f.read()
-        os.remove(name)
-        _forward(text, target)
-
-
-def _forward(text: str, target: logging.Logger) -> None:
-    """Send OMPL's log lines (a message and its indented continuation lines) to ``target``."""
-    messages: list[str] = []
-    for line in text.splitlines():
-        if line.startswith(" ") and messages:
-            messages[-1] += " " + line.strip()
-        elif line.strip():
-            messages.append(line.strip())
-    for msg in messages:
-        if _RESEED_NOTICE in msg:
-            continue
-        level = logging.INFO if msg.startswith(("Error", "Warning")) else logging.DEBUG
-        target.log(level, "ompl: %s", msg)
 
 
 def plan_p2p(

@@ -65,8 +65,10 @@ class ConstrainedRequest:
         key_frames: the object's world poses; between two key frames the position
             moves linearly and the orientation by slerp.
         grips: for each holding arm, its end-effector pose in the object frame.
-        base_key_frames: the base's (x [m], y [m], yaw [rad]) path, only for a hold
-            still (the base is then prescribed, not solved for).
+        base_key_frames: the base's (x [m], y [m], yaw [rad]) path, for a hold
+            still or a planned carry (the base is then prescribed, not solved for);
+            as many as ``key_frames`` (a planned carry) means the two pass through
+            their key frames together.
     """
 
     kind: ConstraintKind
@@ -108,7 +110,13 @@ class ConstrainedRequest:
 
     @functools.cached_property
     def _object_edges(self) -> FloatArray:
+        if self._paired:  # object and base key frames in step: one parameter for both
+            return self._base_edges
         return _edges(_pose_weights(self.key_frames))
+
+    @property
+    def _paired(self) -> bool:
+        return len(self.key_frames) > 1 and len(self.key_frames) == len(self.base_key_frames)
 
     @functools.cached_property
     def _grips_se3(self) -> tuple[tuple[Agent, pin.SE3], ...]:
@@ -121,12 +129,13 @@ class ConstrainedRequest:
     @functools.cached_property
     def _base_edges(self) -> FloatArray:
         frames = self._base_frames
-        return _edges(
-            [
-                float(np.linalg.norm(b[:2] - a[:2]) + 0.5 * abs(b[2] - a[2]))
-                for a, b in itertools.pairwise(frames)
-            ]
-        )
+        weights = [
+            float(np.linalg.norm(b[:2] - a[:2]) + 0.5 * abs(b[2] - a[2]))
+            for a, b in itertools.pairwise(frames)
+        ]
+        if self._paired:
+            weights = [w + o for w, o in zip(weights, _pose_weights(self.key_frames), strict=True)]
+        return _edges(weights)
 
     def targets(self, s: float) -> dict[Agent, pin.SE3]:
         """Each holding arm's end-effector world pose at ``s``."""

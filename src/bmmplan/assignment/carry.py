@@ -1,0 +1,169 @@
+"""The end of a free two-arm carry: the straight carry where it is free, else a planned one.
+
+Without ``base_post`` the object first goes in a straight line from where the
+carry starts (above its support after the lift) to above its post pose, the
+base solved by IK along the way; that is the carry when nothing is in the way.
+Otherwise (or with ``base_post``, which the straight carry cannot honour) the
+end is solved by IK — both arms at their grips on the object above the post
+pose, the base at each ``base_post`` goal in turn or placed by the IK — and the
+carry is planned between the two (:func:`~bmmplan.paths.carry.plan_carry`).
+Either way the object is then lowered onto its support when the task puts it
+down.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+
+from bmmplan.assignment.node import PruneReason, Rule
+from bmmplan.assignment.pick_place import PickPlace, places
+from bmmplan.assignment.prescribed import base_goals
+from bmmplan.assignment.reach import Reach
+from bmmplan.assignment.spatial_records import SpatialSettings, SpatialStats
+from bmmplan.geometry import FloatArray, Pose
+from bmmplan.paths.carry import CarrySettings, plan_carry
+from bmmplan.paths.constrained import ConstrainedRequest, plan_constrained
+from bmmplan.paths.result import MotionResult
+from bmmplan.problem.model import Grasp, Problem, TaskSpec
+from bmmplan.robot.agents import Agent, AgentSet
+from bmmplan.robot.collision import CollisionChecker
+from bmmplan.robot.robot import Robot
+from bmmplan.world.keyframes import KeyFrames
+from bmmplan.world.state import WorldState, grip_targets
+
+Grips = tuple[tuple[Agent, Grasp], ...]
+Frames = Callable[..., KeyFrames]
+
+
+class TwoArmCarry:
+    """Finds the post key frame and the path of a free two-arm carry."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        problem: Problem,
+        reach: Reach,
+        pick_place: PickPlace,
+        settings: SpatialSettings,
+        stats: SpatialStats,
+        tick: Callable[[], None],
+        carry: CarrySettings | None = None,
+    ) -> None:
+        """Args: the robot, the problem, the IK side of the check, the straight moves, the
+        spatial settings and counts, ``tick`` (raises once the search's deadline has
+        passed) and the planned carry's settings."""
+        self.robot = robot
+        self.problem = problem
+        self.reach = reach
+        self.pick_place = pick_place
+        self.settings = settings
+        self.stats = stats
+        self.tick = tick
+        self.carry = carry or CarrySettings()
+
+    def post(
+        self,
+        task: TaskSpec,
+        agent_set: AgentSet,
+        q_carry: FloatArray,
+        grips: Grips,
+        start: Pose,
+        checker: CollisionChecker,
+        carrying: WorldState,
+        frames: Frames,
+    ) -> KeyFrames | PruneReason:
+        """The key frames from ``q_carry`` (the object at ``start``) to a post pose, or why none.
+
+        Args:
+            task, agent_set, grips: the node.
+            q_carry: where the carry starts, shape (nq,).
+            start: the object's pose there.
+            checker: the carrying world's checker.
+            carrying: the world while the object is carried.
+            frames: builds the key frames from (post configuration, post pose, path).
+        """
+        hold = {arm: g.object_to_ee for arm, g in grips}
+        lowers = places(self.problem, task)
+        first: PruneReason | None = None
+        for post in task.post:
+            end = post.translated(0.0, 0.0, self.problem.lift) if lowers else post
+            for result in self._carries(task, agent_set, q_carry, grips, start, end, hold, checker):
+                if isinstance(result, PruneReason):
+                    first = first or result
+                    continue
+                kf = frames(result.path[-1], post, result.path)
+                if not lowers:
+                    return kf
+                down = self.pick_place.lower(task, agent_set, grips, post, result.path[-1], carrying)
+                if isinstance(down, PruneReason):
+                    first = first or down
+                    continue
+                return dataclasses.replace(kf, q_post=down.end, place=down)
+        return first or PruneReason(Rule.CONSTRAINED, f"{task.name} has no post pose to carry to")
+
+    def _carries(
+        self,
+        task: TaskSpec,
+        agent_set: AgentSet,
+        q_carry: FloatArray,
+        grips: Grips,
+        start: Pose,
+        end: Pose,
+        hold: dict[Agent, Pose],
+        checker: CollisionChecker,
+    ) -> list[MotionResult | PruneReason]:
+        """The straight carry, else a planned one per base goal: the first that can be
+        followed, or why each failed."""
+        out: list[MotionResult | PruneReason] = []
+        if not task.base_post:
+            self.tick()
+            straight = self._straight(agent_set, q_carry, start, end, hold, checker)
+            if not isinstance(straight, PruneReason):
+                return [straight]
+            out.append(straight)
+        for seed, solve_set in base_goals(self.robot, task, agent_set, q_carry):
+            self.tick()
+            q_goal = self.reach.ik(seed, solve_set, grip_targets(end, grips), checker)
+            if isinstance(q_goal, PruneReason):
+                out.append(q_goal)
+                continue
+            self.stats.follow_calls += 1
+            planned = plan_carry(
+                self.robot,
+                checker,
+                self.reach.numeric,
+                q_carry,
+                q_goal,
+                agent_set,
+                hold,
+                self.settings.constrained,
+                self.carry,
+                seed=int(self.reach.rng.integers(1, 2**31 - 1)),
+            )
+            if planned.ok:
+                return [planned]
+            out.append(PruneReason(Rule.CONSTRAINED, f"planned two-arm carry: {planned.message}", end))
+        return out
+
+    def _straight(
+        self,
+        agent_set: AgentSet,
+        q_carry: FloatArray,
+        start: Pose,
+        end: Pose,
+        hold: dict[Agent, Pose],
+        checker: CollisionChecker,
+    ) -> MotionResult | PruneReason:
+        """The straight carry from ``start`` to ``end``, or why it cannot be followed."""
+        request = ConstrainedRequest.carry((start, end), hold)
+        unreachable = self.reach.out_of_reach(agent_set, q_carry, request)
+        if unreachable is not None:
+            return unreachable
+        self.stats.follow_calls += 1
+        res = plan_constrained(
+            self.robot, checker, self.reach.numeric, q_carry, agent_set, request, self.settings.constrained
+        )
+        if res.ok:
+            return res
+        return PruneReason(Rule.CONSTRAINED, f"free path: {res.message}", res.failed_pose)

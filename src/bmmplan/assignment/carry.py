@@ -22,7 +22,7 @@ from bmmplan.assignment.prescribed import base_goals
 from bmmplan.assignment.reach import Reach
 from bmmplan.assignment.spatial_records import SpatialSettings, SpatialStats
 from bmmplan.geometry import FloatArray, Pose
-from bmmplan.paths.carry import CarrySettings, plan_carry
+from bmmplan.paths.carry import plan_carry
 from bmmplan.paths.constrained import ConstrainedRequest, plan_constrained
 from bmmplan.paths.result import MotionResult
 from bmmplan.problem.model import Grasp, Problem, TaskSpec
@@ -48,11 +48,10 @@ class TwoArmCarry:
         settings: SpatialSettings,
         stats: SpatialStats,
         tick: Callable[[], None],
-        carry: CarrySettings | None = None,
     ) -> None:
         """Args: the robot, the problem, the IK side of the check, the straight moves, the
-        spatial settings and counts, ``tick`` (raises once the search's deadline has
-        passed) and the planned carry's settings."""
+        spatial settings and counts, and ``tick`` (raises once the search's deadline has
+        passed)."""
         self.robot = robot
         self.problem = problem
         self.reach = reach
@@ -60,7 +59,6 @@ class TwoArmCarry:
         self.settings = settings
         self.stats = stats
         self.tick = tick
-        self.carry = carry or CarrySettings()
 
     def post(
         self,
@@ -138,7 +136,7 @@ class TwoArmCarry:
                 agent_set,
                 hold,
                 self.settings.constrained,
-                self.carry,
+                self.settings.carry,
                 seed=int(self.reach.rng.integers(1, 2**31 - 1)),
             )
             if planned.ok:

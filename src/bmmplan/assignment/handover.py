@@ -18,8 +18,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator, Mapping
 
 import numpy as np
 import pinocchio as pin
@@ -27,6 +26,7 @@ import pinocchio as pin
 from bmmplan.assignment.node import PruneReason, Rule
 from bmmplan.assignment.pick_place import PickPlace
 from bmmplan.assignment.reach import Reach
+from bmmplan.assignment.spatial_records import SpatialSettings
 from bmmplan.geometry import FloatArray, Pose
 from bmmplan.problem.model import Grasp, Problem, TaskSpec
 from bmmplan.robot.agents import ARMS, Agent, AgentSet
@@ -35,26 +35,6 @@ from bmmplan.robot.robot import Robot
 from bmmplan.world.keyframes import KeyFrames
 from bmmplan.world.state import WorldState, grip_targets
 from bmmplan.world.transition import advance, holding_state
-
-
-@dataclass(frozen=True)
-class HandoverSettings:
-    """Where hand-over poses are sampled when a task gives none.
-
-    Attributes:
-        distances: how far ahead of the middle of the arms' mounts the object is [m].
-        heights: how far above the mounts' middle it is [m].
-        turns: the object is turned about the vertical by ``2 pi k / turns``,
-            k = 0 .. turns - 1, from its orientation when the hand-over starts.
-        min_hand_gap: the left end effector is at least this far left of the
-            right one, seen from the base [m] (uncrossed arms).
-    """
-
-    distances: tuple[float, ...] = (0.5, 0.6, 0.4)
-    heights: tuple[float, ...] = (0.0, 0.15, -0.15)
-    turns: int = 8
-    min_hand_gap: float = 0.05
-
 
 Grips = tuple[tuple[Agent, Grasp], ...]
 
@@ -70,18 +50,18 @@ class Handover:
         pick_place: PickPlace,
         checkers: CheckerCache,
         tick: Callable[[], None],
-        settings: HandoverSettings | None = None,
+        settings: SpatialSettings,
     ) -> None:
         """Args: the robot, the problem, the IK side of the check, the straight moves, the
         checker cache, ``tick`` (called before each pose tried; it raises once the
-        search's deadline has passed) and the settings."""
+        search's deadline has passed) and the spatial check's settings."""
         self.robot = robot
         self.problem = problem
         self.reach = reach
         self.pick_place = pick_place
         self.checkers = checkers
         self.tick = tick
-        self.settings = settings or HandoverSettings()
+        self.settings = settings
 
     def check(self, task: TaskSpec, agent_set: AgentSet, state: WorldState) -> KeyFrames | PruneReason:
         """The key frames of hand-over ``task`` from ``state``, or why there are none.
@@ -122,7 +102,7 @@ class Handover:
         if task.post:
             yield from task.post
             return
-        cfg = self.settings
+        cfg = self.settings.handover
         mounts = [self.robot.mount_pose(q, arm).translation for arm in ARMS]
         middle = 0.5 * (mounts[0] + mounts[1])
         yaw = float(self.robot.take(q, Agent.BASE)[2])
@@ -173,8 +153,13 @@ class Handover:
         )
 
     def _uncrossed(self, q: FloatArray, targets: dict[Agent, pin.SE3]) -> bool:
-        """True when the left target lies left of the right one, seen from the base."""
-        base = self.robot.base_pose(q).to_se3().inverse()
-        left = (base * targets[Agent.LEFT]).translation
-        right = (base * targets[Agent.RIGHT]).translation
-        return float(left[1] - right[1]) >= self.settings.min_hand_gap
+        return uncrossed(self.robot, q, targets, self.settings.min_hand_gap)
+
+
+def uncrossed(robot: Robot, q: FloatArray, targets: Mapping[Agent, pin.SE3], gap: float) -> bool:
+    """True when the left target lies at least ``gap`` [m] left of the right one, seen
+    from the base in ``q`` (the arms do not cross to reach them)."""
+    base = robot.base_pose(q).to_se3().inverse()
+    left = (base * targets[Agent.LEFT]).translation
+    right = (base * targets[Agent.RIGHT]).translation
+    return float(left[1] - right[1]) >= gap

@@ -102,12 +102,14 @@ def task_rule(problem: Problem, task: TaskSpec, agent_set: AgentSet, state: Worl
 def grasp_options(
     problem: Problem, task: TaskSpec, arms: tuple[Agent, ...], state: WorldState
 ) -> list[tuple[tuple[Agent, Grasp], ...]]:
-    """Every combination of grasps for the gripping arms (held arms keep theirs)."""
+    """Every combination of grasps for the gripping arms (held arms keep theirs), each
+    grasp taken by one arm at most: with two arms, both ways of sharing two grasps
+    that either arm may use."""
     holding = state.holding(task.object)
     kept = dict(holding.grips) if holding else {}
     obj = problem.object(task.object)
     combos: list[tuple[tuple[Agent, Grasp], ...]] = [()]
     for arm in arms:
         choices = [kept[arm]] if arm in kept else list(obj.grasps_for(arm))
-        combos = [(*c, (arm, g)) for c in combos for g in choices]
+        combos = [(*c, (arm, g)) for c in combos for g in choices if all(g != h for _, h in c)]
     return combos

@@ -1,7 +1,7 @@
 """Prescribed paths and base goals of a node's carry.
 
 A task whose object follows a prescribed path (a straight line, held still while
-the base moves, key frames, a free two-arm carry) has that path as a
+the base moves, key frames) has that path as a
 :class:`~bmmplan.paths.constrained.ConstrainedRequest` per candidate post pose; a
 free task with ``base_post`` has its end solved with the base at each goal.
 """
@@ -10,25 +10,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from bmmplan.assignment.pick_place import places
 from bmmplan.geometry import FloatArray, Pose
 from bmmplan.paths.constrained import ConstrainedRequest, ConstraintKind
-from bmmplan.problem.model import Grasp, MotionKind, Problem, TaskSpec
+from bmmplan.problem.model import Grasp, MotionKind, TaskSpec
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.robot import Robot
 
 
 def requests(
     robot: Robot,
-    problem: Problem,
     task: TaskSpec,
     pre: Pose,
     grips: tuple[tuple[Agent, Grasp], ...],
     q_pre: FloatArray,
-    lifted: bool = False,
 ) -> list[tuple[Pose, ConstrainedRequest | None]]:
-    """The object's prescribed path to each candidate post pose (``lifted``: a free
-    carry starts with the object lifted off ``pre``)."""
+    """The object's prescribed path to each candidate post pose (a line, held still, key
+    frames; a free two-arm carry is :mod:`bmmplan.assignment.carry`'s)."""
     hold = {arm: g.object_to_ee for arm, g in grips}
     if task.motion is MotionKind.STILL:
         here = tuple(float(v) for v in robot.take(q_pre, Agent.BASE))
@@ -48,11 +45,6 @@ def requests(
                     ConstrainedRequest(kind, frames, tuple(sorted(hold.items(), key=lambda i: i[0].value))),
                 )
             )
-        else:  # a free two-arm carry: straight from above pre to above post (lift and place apart)
-            lift = problem.lift
-            start = pre.translated(0, 0, lift) if lifted else pre
-            end = post.translated(0, 0, lift) if places(problem, task) else post
-            out.append((post, ConstrainedRequest.carry((start, end), hold)))
     return out
 
 

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from bmmplan.assignment.carry import TwoArmCarry
-from bmmplan.assignment.handover import Handover
+from bmmplan.assignment.handover import Handover, uncrossed
 from bmmplan.assignment.heuristics import grasp_options, grip_candidates
 from bmmplan.assignment.lookahead import LookAhead
 from bmmplan.assignment.node import PruneReason, Rule
@@ -94,7 +94,9 @@ class SpatialChecker:
         self.carry = TwoArmCarry(
             robot, problem, self.reach, self.pick_place, self.settings, self.stats, self._tick
         )
-        self.handover = Handover(robot, problem, self.reach, self.pick_place, self.checkers, self._tick)
+        self.handover = Handover(
+            robot, problem, self.reach, self.pick_place, self.checkers, self._tick, self.settings
+        )
         self._deadline = math.inf
 
     def check(
@@ -246,6 +248,9 @@ class SpatialChecker:
         result = self.reach.ik(seed, approach_set, targets, lambda: self.checkers.get(scene, attachments))
         if isinstance(result, PruneReason):
             return result
+        hands = {a: t.to_se3() for a, t in grip_targets(pre_pose, grips).items()}
+        if len(hands) == 2 and not uncrossed(self.robot, result, hands, self.settings.min_hand_gap):
+            return PruneReason(Rule.IK, f"the arms would cross to hold {task.object} so", pre_pose)
         return _Grasped(result, approach, approach_set, held)
 
     def let_go(
@@ -363,8 +368,7 @@ class SpatialChecker:
                 return SpatialOutcome(None, via)
             q_via = via
         q_follow = q_carry if q_via is None else q_via
-        lifted = q_carry is not q_pre
-        for post, request in requests(self.robot, self.problem, task, pre_pose, grips, q_follow, lifted):
+        for post, request in requests(self.robot, task, pre_pose, grips, q_follow):
             self._tick()
             if request is None:  # held still with the base staying: nothing moves
                 return SpatialOutcome(frames(q_pre, post, q_pre[None, :]), None)

@@ -7,8 +7,25 @@ from dataclasses import dataclass, field
 
 from bmmplan.assignment.node import PruneReason
 from bmmplan.assignment.pick_place import HandlingSettings
+from bmmplan.paths.carry import CarrySettings
 from bmmplan.paths.constrained import ConstrainedSettings
 from bmmplan.world.keyframes import KeyFrames
+
+
+@dataclass(frozen=True)
+class HandoverSettings:
+    """Where hand-over poses are sampled when a task gives none.
+
+    Attributes:
+        distances: how far ahead of the middle of the arms' mounts the object is [m].
+        heights: how far above the mounts' middle it is [m].
+        turns: the object is turned about the vertical by ``2 pi k / turns``,
+            k = 0 .. turns - 1, from its orientation when the hand-over starts.
+    """
+
+    distances: tuple[float, ...] = (0.5, 0.6, 0.4)
+    heights: tuple[float, ...] = (0.0, 0.15, -0.15)
+    turns: int = 8
 
 
 @dataclass(frozen=True)
@@ -31,6 +48,10 @@ class SpatialSettings:
         constrained: settings of the constrained-path follower.
         handling: settings of the straight moves around grasps (approach, lift,
             place, retreat).
+        min_hand_gap: two hands on one object keep the left end effector at least
+            this far left of the right one, seen from the base [m] (uncrossed arms).
+        handover: where hand-over poses are sampled.
+        carry: settings of the planned two-arm carry.
     """
 
     use_capability_map: bool = True
@@ -43,6 +64,9 @@ class SpatialSettings:
     # check each followed step as finely as the p2p planner's final check (5 mm)
     constrained: ConstrainedSettings = field(default_factory=lambda: ConstrainedSettings(resolution=0.005))
     handling: HandlingSettings = field(default_factory=HandlingSettings)
+    min_hand_gap: float = 0.05
+    handover: HandoverSettings = field(default_factory=HandoverSettings)
+    carry: CarrySettings = field(default_factory=CarrySettings)
 
 
 class OutOfTime(Exception):

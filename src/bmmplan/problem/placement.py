@@ -1,4 +1,5 @@
-"""Where objects and grasps may be: grasps near their object, objects above the floor.
+"""Where objects and grasps may be: grasps near their object, objects above the floor,
+and the poses an object may rest in on a support (``post_on``).
 
 Both checks catch a mistyped number that the schema's bounds let through (a
 grasp 100 m from its object, an object 50 m below the floor). They use the
@@ -8,6 +9,8 @@ object's shape exactly; a mesh by its vertices (its grasps by its bounding box).
 from __future__ import annotations
 
 import functools
+import itertools
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -15,12 +18,14 @@ import numpy as np
 from bmmplan.errors import ProblemError
 from bmmplan.geometry import FloatArray, Pose
 from bmmplan.problem.model import ObjectSpec
-from bmmplan.robot.scene import Box, Cylinder, Mesh, Shape, Sphere
+from bmmplan.robot.scene import Box, Cylinder, Mesh, Obstacle, Shape, Sphere
 
 MAX_GRASP_DISTANCE = 0.3
 """How far a grasp's end-effector frame may be from its object's surface [m]."""
 FLOOR_TOLERANCE = 0.01
 """How far below the floor (z = 0) an object's lowest point may reach [m]."""
+REST_GAP = 0.003
+"""How far above its support's top an object put down on it is posed [m]."""
 
 
 ErrorAt = Callable[[str, str, str], ProblemError]
@@ -105,3 +110,58 @@ def _mesh_box(mesh: Mesh) -> tuple[FloatArray, FloatArray]:
     """The corners (lowest, highest) of the mesh's bounding box in its frame."""
     vertices = _mesh_vertices(mesh)
     return vertices.min(axis=0), vertices.max(axis=0)
+
+
+def resting_poses(
+    obj: ObjectSpec, support: Obstacle, step: float, turns: int, orientation: FloatArray
+) -> tuple[Pose, ...]:
+    """The poses of ``obj`` resting on the top of box ``support``, nearest its middle first.
+
+    The object keeps ``orientation`` (a rotation matrix, shape (3, 3)) turned about
+    the vertical by ``2 pi k / turns`` (k = 0 .. turns - 1); its centre runs over a
+    grid of spacing ``step`` [m] on the top, centred there, wherever its bounding box
+    seen from above lies within the top; it is :data:`REST_GAP` above the top.
+    """
+    assert isinstance(support.shape, Box)
+    frame = support.pose.rotation()
+    half = 0.5 * np.asarray(support.shape.size)
+    top = float(support.pose.position[2]) + half[2]
+    corners = _corners(obj.shape)
+    out: list[tuple[float, Pose]] = []
+    for k in range(turns):
+        spin = np.asarray(Pose.from_xyz_rpy(0, 0, 0, 0, 0, 2.0 * math.pi * k / turns).rotation())
+        rot = spin @ orientation
+        local = corners @ rot.T @ frame  # the corners in the support's frame
+        lo, hi = -half[:2] - local[:, :2].min(axis=0), half[:2] - local[:, :2].max(axis=0)
+        if np.any(lo > hi + 1e-9):
+            continue
+        mid = 0.5 * (lo + hi)
+        counts = np.floor(0.5 * (hi - lo) / step + 1e-9).astype(int)
+        z = top - float(np.min(corners @ rot[2])) + REST_GAP
+        for i, j in itertools.product(range(-counts[0], counts[0] + 1), range(-counts[1], counts[1] + 1)):
+            at = mid + step * np.array([i, j])
+            world = np.asarray(support.pose.position[:2]) + frame[:2, :2] @ at
+            out.append((float(np.hypot(*at - mid)), Pose.from_rotation((world[0], world[1], z), rot)))
+    out.sort(key=lambda item: item[0])
+    return tuple(p for _, p in out)
+
+
+def level_box(support: Obstacle) -> bool:
+    """True when ``support`` is a box whose top is level (its frame turned about z only)."""
+    return isinstance(support.shape, Box) and float(support.pose.rotation()[2, 2]) > 1.0 - 1e-9
+
+
+def _corners(shape: Shape) -> FloatArray:
+    """The corners of the shape's bounding box in its frame, shape (8, 3)."""
+    if isinstance(shape, Box):
+        hi = 0.5 * np.asarray(shape.size)
+    elif isinstance(shape, Cylinder):
+        hi = np.array([shape.radius, shape.radius, 0.5 * shape.length])
+    elif isinstance(shape, Sphere):
+        hi = np.full(3, shape.radius)
+    else:
+        lo_m, hi_m = _mesh_box(shape)
+        return np.array(
+            [[a[0], b[1], c[2]] for a in (lo_m, hi_m) for b in (lo_m, hi_m) for c in (lo_m, hi_m)]
+        )
+    return np.array([[a * hi[0], b * hi[1], c * hi[2]] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)])

@@ -315,6 +315,28 @@ class AgentsNeed(FileModel):
     count: Annotated[StrictInt, AfterValidator(_count_check), Field(json_schema_extra={"enum": [1, 2]})] = 1
 
 
+RpyValues = Annotated[
+    list[Number],
+    AfterValidator(_length(3, "3 numbers: roll pitch yaw [rad]")),
+    Field(json_schema_extra=_items(3, "roll pitch yaw [rad]")),
+]
+
+
+class PostOnSpec(FileModel):
+    """Post poses on a support's top: the object resting anywhere on it."""
+
+    support: Name = Field(description="a box obstacle with a level top")
+    step: Annotated[float, Strict(), AllowInfNan(False), Field(ge=0.01, le=10.0)] = Field(
+        0.1, description="spacing of the poses on the top [m]"
+    )
+    turns: Annotated[StrictInt, Field(ge=1, le=360)] = Field(
+        1, description="headings about the vertical, 2 pi / turns apart"
+    )
+    orientation: RpyValues | None = Field(
+        None, description="roll pitch yaw at rest [rad]; default: the object's initial orientation"
+    )
+
+
 class TaskFileSpec(FileModel):
     """A state transition of one object."""
 
@@ -325,8 +347,10 @@ class TaskFileSpec(FileModel):
         default_factory=list, max_length=MAX_POSES, description="empty: wherever the object is"
     )
     post: Annotated[list[PoseValues], Field(min_length=1, max_length=MAX_POSES)] | None = Field(
-        None, description="required, except for motion: handover (where the planner then picks the pose)"
+        None,
+        description="required, unless post_on gives the poses or motion is handover (the planner then picks the pose)",
     )
+    post_on: PostOnSpec | None = Field(None, description="more post poses: resting on a support's top")
     motion: Literal["free", "linear", "still", "keyframes", "handover"] = "free"
     keyframes: list[PoseValues] = Field(
         default_factory=list, max_length=MAX_POSES, description="for motion: keyframes"

@@ -98,7 +98,9 @@ class TwoArmCarry:
                     first = first or down
                     continue
                 return dataclasses.replace(kf, q_post=down.end, place=down)
-        return first or PruneReason(Rule.CONSTRAINED, f"{task.name} has no post pose to carry to")
+        return first or PruneReason(
+            Rule.TYPE_COUNT, f"{task.name} must end at a base pose; {agent_set.name} cannot move the base"
+        )
 
     def _carries(
         self,

@@ -37,9 +37,8 @@ from bmmplan.problem.model import (
     TaskSpec,
 )
 from bmmplan.problem.network import check_network, same_pose
-from bmmplan.problem.placement import check_above_floor, check_grasps, level_box, resting_poses
+from bmmplan.problem.placement import check_above_floor, check_grasps, poses_on
 from bmmplan.problem.schema import (
-    MAX_POSES,
     ApproachSpec,
     ConcurrenceSpec,
     ImmediacySpec,
@@ -261,7 +260,15 @@ class _Context:
                 "no base_post, or motion: still or free",
             )
         pre = _distinct(to_pose(p) for p in spec.pre)
-        on = self.post_on(spec, f"{field}.post_on", obj, motion, obstacles) if spec.post_on else ()
+        on: tuple[Pose, ...] = ()
+        if spec.post_on is not None:
+            if motion is not MotionKind.FREE:
+                raise self.error(
+                    f"{field}.post_on",
+                    f"post_on is only for motion: free, not {spec.motion}",
+                    "no post_on, or motion: free",
+                )
+            on = poses_on(spec.post_on, f"{field}.post_on", obj, obstacles, self.error)
         post = _distinct([*(to_pose(p) for p in spec.post or ()), *on])
         keyframes = tuple(to_pose(p) for p in spec.keyframes)
         for key, poses in (("pre", pre), ("post", post), ("keyframes", keyframes)):
@@ -285,46 +292,6 @@ class _Context:
             _distinct((b[0], b[1], b[2]) for b in spec.base_post),
             spec.hold,
         )
-
-    def post_on(
-        self,
-        spec: TaskFileSpec,
-        field: str,
-        obj: ObjectSpec,
-        motion: MotionKind,
-        obstacles: tuple[Obstacle, ...],
-    ) -> tuple[Pose, ...]:
-        """The poses ``post_on`` gives: ``obj`` resting on the top of a box obstacle."""
-        assert spec.post_on is not None
-        if motion is not MotionKind.FREE:
-            raise self.error(
-                field, f"post_on is only for motion: free, not {spec.motion}", "no post_on, or motion: free"
-            )
-        boxes = {o.name: o for o in obstacles if level_box(o)}
-        support = boxes.get(spec.post_on.support)
-        if support is None:
-            raise self.error(
-                f"{field}.support",
-                f"{spec.post_on.support!r} is no box obstacle with a level top; those are: "
-                + (", ".join(boxes) or "none"),
-                "the name of a box obstacle turned about z only",
-            )
-        rpy = spec.post_on.orientation
-        rot = obj.pose.rotation() if rpy is None else Pose.from_xyz_rpy(0, 0, 0, *rpy).rotation()
-        poses = resting_poses(obj, support, spec.post_on.step, spec.post_on.turns, rot)
-        if not poses:
-            raise self.error(
-                field,
-                f"{obj.name!r} does not fit on the top of {support.name!r}",
-                "a support the object fits on",
-            )
-        if len(poses) > MAX_POSES:
-            raise self.error(
-                f"{field}.step",
-                f"{len(poses)} poses on {support.name!r}, more than {MAX_POSES}",
-                "a larger step or fewer turns",
-            )
-        return poses
 
     def agent_count(self, spec: TaskFileSpec, field: str, motion: MotionKind) -> int:
         """The task's number of arms: a hand-over takes two (its default), any other the file's."""

@@ -18,6 +18,7 @@ import numpy as np
 from bmmplan.errors import ProblemError
 from bmmplan.geometry import FloatArray, Pose
 from bmmplan.problem.model import ObjectSpec
+from bmmplan.problem.schema import MAX_POSES, PostOnSpec
 from bmmplan.robot.scene import Box, Cylinder, Mesh, Obstacle, Shape, Sphere
 
 MAX_GRASP_DISTANCE = 0.3
@@ -110,6 +111,38 @@ def _mesh_box(mesh: Mesh) -> tuple[FloatArray, FloatArray]:
     """The corners (lowest, highest) of the mesh's bounding box in its frame."""
     vertices = _mesh_vertices(mesh)
     return vertices.min(axis=0), vertices.max(axis=0)
+
+
+def poses_on(
+    spec: PostOnSpec, field: str, obj: ObjectSpec, obstacles: tuple[Obstacle, ...], error: ErrorAt
+) -> tuple[Pose, ...]:
+    """The poses a task's ``post_on`` (at ``field``) gives: ``obj`` resting on a box's level top.
+
+    Raises:
+        ProblemError: the support is no box obstacle with a level top, the object fits
+            nowhere on it, or there would be more than :data:`MAX_POSES` poses.
+    """
+    boxes = {o.name: o for o in obstacles if level_box(o)}
+    support = boxes.get(spec.support)
+    if support is None:
+        known = ", ".join(boxes) or "none"
+        raise error(
+            f"{field}.support",
+            f"{spec.support!r} is no box obstacle with a level top; those are: {known}",
+            "the name of a box obstacle turned about z only",
+        )
+    rpy = spec.orientation
+    rot = obj.pose.rotation() if rpy is None else Pose.from_xyz_rpy(0, 0, 0, *rpy).rotation()
+    poses = resting_poses(obj, support, spec.step, spec.turns, rot)
+    if not poses:
+        raise error(
+            field, f"{obj.name!r} does not fit on the top of {support.name!r}", "a support it fits on"
+        )
+    if len(poses) > MAX_POSES:
+        raise error(
+            f"{field}.step", f"{len(poses)} poses on {support.name!r}, more than {MAX_POSES}", "a larger step"
+        )
+    return poses
 
 
 def resting_poses(

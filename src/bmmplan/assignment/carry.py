@@ -122,9 +122,15 @@ class TwoArmCarry:
             if not isinstance(straight, PruneReason):
                 return [straight]
             out.append(straight)
+        targets = grip_targets(end, grips)
+        if not agent_set.has_base:  # the arms alone: the end must be within reach from here
+            for arm, target in targets.items():
+                if not self.reach.reachable(arm, q_carry, target.to_se3()):
+                    why = f"the {arm.value} arm cannot reach its grip above the post pose from here"
+                    return [*out, PruneReason(Rule.CAPABILITY_MAP, why, end)]
         for seed, solve_set in base_goals(self.robot, task, agent_set, q_carry):
             self.tick()
-            q_goal = self.reach.ik(seed, solve_set, grip_targets(end, grips), checker)
+            q_goal = self.reach.ik(seed, solve_set, targets, checker)
             if isinstance(q_goal, PruneReason):
                 out.append(q_goal)
                 continue

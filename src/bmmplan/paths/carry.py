@@ -65,7 +65,8 @@ class CarrySettings:
         dip: and this far below the lower [m].
         reach: the largest horizontal distance [m] from the base to the object's centre
             (a state farther out is invalid before any IK).
-        tilt_tolerance: the goal's tilt may differ from the start's by this [rad].
+        tilt_tolerance: the goal's tilt may differ from the start's by this [rad] (the
+            IK's own error; the path's last step takes it up).
         follow_time_per_agent: the follower's time limit per moving agent [s].
     """
 
@@ -77,7 +78,7 @@ class CarrySettings:
     rise: float = 0.3
     dip: float = 0.1
     reach: float = 1.2
-    tilt_tolerance: float = 1e-3
+    tilt_tolerance: float = 0.01
     follow_time_per_agent: float = 3.0
 
 
@@ -120,10 +121,11 @@ def plan_carry(
     states, message = space.search(checker, ik, seed)
     if states is None:
         return _failed(robot, agents, t0, MotionStatus.TIMEOUT, message)
-    frames = tuple(space.object_pose(s) for s in states)
+    frames = [space.object_pose(s) for s in states]
+    frames[0], frames[-1] = space.ends  # exactly as held, the IK's small tilt included
     bases = tuple(space.base(s) for s in states) if agents.has_base else ()
     request = ConstrainedRequest(
-        ConstraintKind.CARRY, frames, tuple(sorted(grips.items(), key=lambda i: i[0].value)), bases
+        ConstraintKind.CARRY, tuple(frames), tuple(sorted(grips.items(), key=lambda i: i[0].value)), bases
     )
     slow = dataclasses.replace(follow, time_per_agent=cfg.follow_time_per_agent)
     result = plan_constrained(robot, checker, ik, q_start, agents, request, slow)
@@ -154,6 +156,7 @@ class _CarrySpace:
         self.grips = {arm: g.to_se3() for arm, g in grips.items()}
         self.carrier = sorted(self.grips, key=lambda a: a.value)[0]
         start, goal = self.held(self.q_start), self.held(self.q_goal)
+        self.ends = (Pose.from_se3(start), Pose.from_se3(goal))
         self.tilt = start.rotation  # the object's orientation at the start, turned about z below
         self.turn = _turn_about_z(start.rotation, goal.rotation, cfg.tilt_tolerance)
         self.base_idx = list(robot.indices(Agent.BASE))

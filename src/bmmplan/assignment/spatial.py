@@ -40,14 +40,14 @@ from bmmplan.robot.checker_cache import CheckerCache
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import ArmIK, NumericalIK
 from bmmplan.robot.robot import Robot
-from bmmplan.world.keyframes import KeyFrames, StraightMove
+from bmmplan.world.keyframes import GripChoice, KeyFrames, StraightMove
 from bmmplan.world.state import WorldState, grip_targets
 from bmmplan.world.transition import holding_state
 
 if TYPE_CHECKING:
     from bmmplan.robot.capability import CapabilityMap
 
-__all__ = ["SpatialChecker", "SpatialOutcome", "SpatialSettings", "SpatialStats", "symbolic_keyframes"]
+__all__ = ["SpatialChecker", "SpatialOutcome", "SpatialSettings", "SpatialStats", "symbolic_grips"]
 
 logger = logging.getLogger(__name__)
 
@@ -254,8 +254,13 @@ class SpatialChecker:
         return _Grasped(result, approach, approach_set, held)
 
     def let_go(
-        self, task: TaskSpec, before: WorldState, kf: KeyFrames, after: WorldState
-    ) -> tuple[KeyFrames, WorldState] | PruneReason:
+        self,
+        task: TaskSpec,
+        before: WorldState,
+        kf: KeyFrames,
+        after: WorldState,
+        deadline: float = math.inf,
+    ) -> tuple[KeyFrames, WorldState] | PruneReason | None:
         """The retreats of the arms that let go when ``task`` ends: the key frames with
         them, and the world after them (``after`` with the robot where they end).
 
@@ -264,11 +269,16 @@ class SpatialChecker:
             before: the world when the task starts.
             kf: the node's key frames.
             after: the world after the task (:func:`~bmmplan.world.transition.advance`).
+            deadline: ``time.perf_counter()`` value after which no further retreat
+                is tried; ``None`` is returned then (nothing was decided).
         """
         t0 = time.perf_counter()
+        self._deadline = deadline
         try:
             carrying = holding_state(self.problem, before, task, kf.grips)
-            moves = self.pick_place.retreats(carrying, after, kf.q_post)
+            moves = self.pick_place.retreats(carrying, after, kf.q_post, self._tick)
+        except OutOfTime:
+            return None
         finally:
             self.stats.time_s += time.perf_counter() - t0
         if isinstance(moves, PruneReason):
@@ -424,13 +434,13 @@ def _near(a: Pose, b: Pose, tol: float) -> bool:
     return dp <= tol and dr <= 10 * tol
 
 
-def symbolic_keyframes(
+def symbolic_grips(
     problem: Problem, task: TaskSpec, agent_set: AgentSet, state: WorldState
-) -> KeyFrames | None:
-    """Key frames without geometry, for the baseline: grips and poses only.
+) -> GripChoice | None:
+    """Who grips what, without geometry, for the modes without a spatial check.
 
-    The configurations are empty arrays, shape (0,): the baseline finds them
-    while planning motion, with the same IK as the spatial check.
+    No configuration is known: the motion layer finds them while planning, with
+    the same IK as the spatial check. ``None`` when no arm of the set can grip.
     """
     arms_options = grip_candidates(problem, task, agent_set, state)
     if not arms_options:
@@ -440,5 +450,4 @@ def symbolic_keyframes(
     post = pre if task.motion is MotionKind.STILL or not task.post else task.post[0]
     holding = state.holding(task.object)
     held = holding.arms if holding else frozenset()
-    none = np.zeros(0)
-    return KeyFrames(none, none, none, grips, tuple(a for a, _ in grips if a not in held), pre, post)
+    return GripChoice(grips, tuple(a for a, _ in grips if a not in held), pre, post)

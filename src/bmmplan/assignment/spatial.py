@@ -440,12 +440,16 @@ def symbolic_grips(
     """Who grips what, without geometry, for the modes without a spatial check.
 
     No configuration is known: the motion layer finds them while planning, with
-    the same IK as the spatial check. ``None`` when no arm of the set can grip.
+    the same IK as the spatial check. ``None`` when no arm of the set can grip
+    (or two arms only by one grasp).
     """
     arms_options = grip_candidates(problem, task, agent_set, state)
     if not arms_options:
         return None
-    grips = grasp_options(problem, task, arms_options[0], state)[0]
+    options = grasp_options(problem, task, arms_options[0], state)
+    if not options:  # the arms would need the same grasp
+        return None
+    grips = options[0]
     pre = state.pose(task.object)
     post = pre if task.motion is MotionKind.STILL or not task.post else task.post[0]
     holding = state.holding(task.object)

@@ -48,10 +48,11 @@ class TwoArmCarry:
         settings: SpatialSettings,
         stats: SpatialStats,
         tick: Callable[[], None],
+        deadline: Callable[[], float],
     ) -> None:
         """Args: the robot, the problem, the IK side of the check, the straight moves, the
-        spatial settings and counts, and ``tick`` (raises once the search's deadline has
-        passed)."""
+        spatial settings and counts, ``tick`` (raises once the search's deadline has
+        passed) and ``deadline`` (that deadline, a ``time.perf_counter()`` value)."""
         self.robot = robot
         self.problem = problem
         self.reach = reach
@@ -59,6 +60,7 @@ class TwoArmCarry:
         self.settings = settings
         self.stats = stats
         self.tick = tick
+        self.deadline = deadline
 
     def post(
         self,
@@ -146,9 +148,11 @@ class TwoArmCarry:
                 self.settings.constrained,
                 self.settings.carry,
                 seed=int(self.reach.rng.integers(1, 2**31 - 1)),
+                deadline=self.deadline(),
             )
             if planned.ok:
                 return [planned]
+            self.tick()  # cut short by the deadline: the node stays open, it is not pruned
             out.append(PruneReason(Rule.CONSTRAINED, f"planned two-arm carry: {planned.message}", end))
         return out
 

@@ -135,7 +135,7 @@ class Handover:
         if isinstance(moves, PruneReason):
             return moves
         after = advance(self.problem, state, task, agent_set, grips, pose, q_grasp)
-        retreats = self.pick_place.retreats(both, after, q_grasp)
+        retreats = self.pick_place.retreats(both, after, q_grasp, self.tick)
         if isinstance(retreats, PruneReason):
             return retreats
         return KeyFrames(

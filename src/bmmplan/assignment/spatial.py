@@ -92,7 +92,14 @@ class SpatialChecker:
             robot, problem, numeric, self.checkers, self.settings.constrained, self.settings.handling
         )
         self.carry = TwoArmCarry(
-            robot, problem, self.reach, self.pick_place, self.settings, self.stats, self._tick
+            robot,
+            problem,
+            self.reach,
+            self.pick_place,
+            self.settings,
+            self.stats,
+            self._tick,
+            lambda: self._deadline,
         )
         self.handover = Handover(
             robot, problem, self.reach, self.pick_place, self.checkers, self._tick, self.settings

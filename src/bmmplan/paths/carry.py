@@ -93,6 +93,7 @@ def plan_carry(
     follow: ConstrainedSettings,
     settings: CarrySettings | None = None,
     seed: int = 1,
+    deadline: float = math.inf,
 ) -> MotionResult:
     """Plan and follow a collision-free carry of the object both arms hold from
     ``q_start`` to ``q_goal``.
@@ -108,6 +109,7 @@ def plan_carry(
         follow: the follower's settings.
         settings: the planner's settings (default: :class:`CarrySettings`).
         seed: OMPL's seed (positive).
+        deadline: ``time.perf_counter()`` value neither the search nor the follower runs past.
 
     Returns:
         The result; on success ``path`` (m, nq) starts at ``q_start`` and ends holding
@@ -118,7 +120,7 @@ def plan_carry(
     space = _CarrySpace(robot, q_start, q_goal, agents, grips, cfg)
     if space.turn is None:
         return _failed(robot, agents, t0, MotionStatus.CONSTRAINT_FAILED, "the goal tilts the object")
-    states, message = space.search(checker, ik, seed)
+    states, message = space.search(checker, ik, seed, deadline)
     if states is None:
         return _failed(robot, agents, t0, MotionStatus.TIMEOUT, message)
     frames = [space.object_pose(s) for s in states]
@@ -127,7 +129,8 @@ def plan_carry(
     request = ConstrainedRequest(
         ConstraintKind.CARRY, tuple(frames), tuple(sorted(grips.items(), key=lambda i: i[0].value)), bases
     )
-    slow = dataclasses.replace(follow, time_per_agent=cfg.follow_time_per_agent)
+    left = (deadline - time.perf_counter()) / len(agents.agents)
+    slow = dataclasses.replace(follow, time_per_agent=max(1e-3, min(cfg.follow_time_per_agent, left)))
     result = plan_constrained(robot, checker, ik, q_start, agents, request, slow)
     return dataclasses.replace(result, time_s=time.perf_counter() - t0, planner="planned:carry")
 
@@ -226,7 +229,7 @@ class _CarrySpace:
         return None
 
     def search(
-        self, checker: CollisionChecker, ik: NumericalIK, seed: int
+        self, checker: CollisionChecker, ik: NumericalIK, seed: int, deadline: float
     ) -> tuple[list[FloatArray] | None, str]:
         """OMPL's path of states from start to goal, or why there is none."""
         self.checker, self.ik = checker, ik
@@ -254,7 +257,7 @@ class _CarrySpace:
             si.setStateValidityCheckingResolution(min(0.99, self.cfg.resolution / space.getMaximumExtent()))
             setup.setStartAndGoalStates(_state(space, self.start), _state(space, self.goal))
             setup.setPlanner(og.RRTConnect(si))
-            t_end = time.perf_counter() + limit
+            t_end = min(time.perf_counter() + limit, deadline)
 
             def done() -> bool:
                 return time.perf_counter() > t_end or (budget > 0 and calls[0] > budget)

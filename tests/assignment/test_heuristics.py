@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
-from bmmplan.assignment.heuristics import allowed_by_count, task_rule
+from pathlib import Path
+
+from bmmplan.assignment.heuristics import allowed_by_count, grasp_options, grip_candidates, task_rule
 from bmmplan.assignment.node import Rule
+from bmmplan.problem.loading import load_problem
 from bmmplan.problem.model import Problem, TaskSpec
 from bmmplan.robot.robot import Robot
+from bmmplan.scenarios import scenario_path
 from bmmplan.world.state import WorldState
 from bmmplan.world.transition import advance
 
@@ -87,3 +91,26 @@ def test_container_releases_after_its_embedded_task(board: Problem, robot: Robot
     state = _after(board, robot, state, "attach_part", "right")
     assert state.holding("board") is None and state.holding("drill") is None
     assert not state.holdings  # both let go: the arms retreat (assignment/pick_place.py)
+
+
+def test_two_arms_share_grasps_both_ways_never_one_grasp(robot: Robot) -> None:
+    """With two grasps either arm may use, a two-arm task gets both ways of sharing them, never one twice."""
+    problem = load_problem(Path(__file__).parent / "data" / "board_cabinet_to_table.yaml")
+    task = problem.network.task("carry_board")
+    state = WorldState.initial(problem, None)
+    arms = grip_candidates(problem, task, robot.agent_set_by_name("left+right"), state)[0]
+    combos = [tuple((a.value, g.name) for a, g in c) for c in grasp_options(problem, task, arms, state)]
+    assert sorted(combos) == [
+        (("left", "edge_a"), ("right", "edge_b")),
+        (("left", "edge_b"), ("right", "edge_a")),
+    ]
+
+
+def test_a_handover_keeps_the_base_still(robot: Robot) -> None:
+    """A hand-over takes left+right only: with the base it is pruned by type/count."""
+    problem = load_problem(scenario_path("handover_tool"))
+    state = _after(problem, robot, WorldState.initial(problem, None), "pick_tool", "left")
+    task = problem.network.task("pass_tool")
+    assert task_rule(problem, task, robot.agent_set_by_name("left+right"), state) is None
+    reason = task_rule(problem, task, robot.agent_set_by_name("left+right+base"), state)
+    assert reason is not None and reason.rule is Rule.TYPE_COUNT

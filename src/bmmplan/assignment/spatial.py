@@ -323,9 +323,7 @@ class SpatialChecker:
             if isinstance(found, PruneReason):
                 return SpatialOutcome(None, found)
             return SpatialOutcome(found, None)
-        return self._post_prescribed(
-            task, agent_set, q_pre, q_carry, grips, pre_pose, checker, carrying, frames
-        )
+        return self._post_prescribed(task, agent_set, q_pre, q_carry, grips, pre_pose, checker, frames)
 
     def _post_free(
         self,
@@ -372,10 +370,9 @@ class SpatialChecker:
         grips: Grips,
         pre_pose: Pose,
         checker: CollisionChecker,
-        carrying: WorldState,
         frames: Callable[..., KeyFrames],
     ) -> SpatialOutcome:
-        """The end of a prescribed path (line, held still, key frames, two-arm carry),
+        """The end of a prescribed path (line, held still, key frames with one arm or two),
         followed from ``q_carry``, or from the first key frame reached freely."""
         first: PruneReason | None = None
         q_via: FloatArray | None = None

@@ -6,7 +6,8 @@ for one arm alone, numerical IK otherwise), the lift off the support, the post k
 frame (with the path there when the task prescribes one,
 :mod:`bmmplan.assignment.prescribed`, followed here so that the node's end key
 frame is the one the motion layer will reach), the straight approaches and the
-place (:mod:`bmmplan.assignment.pick_place`). After a task that moves the base, the
+place (:mod:`bmmplan.assignment.pick_place`); a hand-over's key frames come from
+:mod:`bmmplan.assignment.handover`. After a task that moves the base, the
 look-ahead (:mod:`bmmplan.assignment.lookahead`) keeps what comes next within
 reach of the free arm.
 """
@@ -22,6 +23,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from bmmplan.assignment.carry import TwoArmCarry
+from bmmplan.assignment.handover import Handover, uncrossed
 from bmmplan.assignment.heuristics import grasp_options, grip_candidates
 from bmmplan.assignment.lookahead import LookAhead
 from bmmplan.assignment.node import PruneReason, Rule
@@ -88,6 +91,19 @@ class SpatialChecker:
         self.pick_place = PickPlace(
             robot, problem, numeric, self.checkers, self.settings.constrained, self.settings.handling
         )
+        self.carry = TwoArmCarry(
+            robot,
+            problem,
+            self.reach,
+            self.pick_place,
+            self.settings,
+            self.stats,
+            self._tick,
+            lambda: self._deadline,
+        )
+        self.handover = Handover(
+            robot, problem, self.reach, self.pick_place, self.checkers, self._tick, self.settings
+        )
         self._deadline = math.inf
 
     def check(
@@ -128,6 +144,11 @@ class SpatialChecker:
                 Rule.PRE_CONDITION, f"{task.object} is not at any pre pose of {task.name}", pre_pose
             )
             return self._done(SpatialOutcome(None, reason))
+        if task.motion is MotionKind.HANDOVER:
+            found = self.handover.check(task, agent_set, state)
+            if isinstance(found, PruneReason):
+                return self._done(SpatialOutcome(None, found))
+            return self._done(SpatialOutcome(found, None))
         first: PruneReason | None = None
         for arms in grip_candidates(self.problem, task, agent_set, state):
             for grips in grasp_options(self.problem, task, arms, state):
@@ -234,6 +255,9 @@ class SpatialChecker:
         result = self.reach.ik(seed, approach_set, targets, lambda: self.checkers.get(scene, attachments))
         if isinstance(result, PruneReason):
             return result
+        hands = {a: t.to_se3() for a, t in grip_targets(pre_pose, grips).items()}
+        if len(hands) == 2 and not uncrossed(self.robot, result, hands, self.settings.min_hand_gap):
+            return PruneReason(Rule.IK, f"the arms would cross to hold {task.object} so", pre_pose)
         return _Grasped(result, approach, approach_set, held)
 
     def let_go(
@@ -292,9 +316,14 @@ class SpatialChecker:
 
         if task.motion is MotionKind.FREE and len(grips) == 1:
             return self._post_free(task, agent_set, q_carry, grips, checker, carrying, frames)
-        return self._post_prescribed(
-            task, agent_set, q_pre, q_carry, grips, pre_pose, checker, carrying, frames
-        )
+        if task.motion is MotionKind.FREE:
+            lifted = q_carry is not q_pre
+            start = pre_pose.translated(0.0, 0.0, self.problem.lift) if lifted else pre_pose
+            found = self.carry.post(task, agent_set, q_carry, grips, start, checker, carrying, frames)
+            if isinstance(found, PruneReason):
+                return SpatialOutcome(None, found)
+            return SpatialOutcome(found, None)
+        return self._post_prescribed(task, agent_set, q_pre, q_carry, grips, pre_pose, checker, frames)
 
     def _post_free(
         self,
@@ -341,10 +370,9 @@ class SpatialChecker:
         grips: Grips,
         pre_pose: Pose,
         checker: CollisionChecker,
-        carrying: WorldState,
         frames: Callable[..., KeyFrames],
     ) -> SpatialOutcome:
-        """The end of a prescribed path (line, held still, key frames, two-arm carry),
+        """The end of a prescribed path (line, held still, key frames with one arm or two),
         followed from ``q_carry``, or from the first key frame reached freely."""
         first: PruneReason | None = None
         q_via: FloatArray | None = None
@@ -354,8 +382,7 @@ class SpatialChecker:
                 return SpatialOutcome(None, via)
             q_via = via
         q_follow = q_carry if q_via is None else q_via
-        lifted = q_carry is not q_pre
-        for post, request in requests(self.robot, self.problem, task, pre_pose, grips, q_follow, lifted):
+        for post, request in requests(self.robot, task, pre_pose, grips, q_follow):
             self._tick()
             if request is None:  # held still with the base staying: nothing moves
                 return SpatialOutcome(frames(q_pre, post, q_pre[None, :]), None)
@@ -372,15 +399,7 @@ class SpatialChecker:
                     Rule.CONSTRAINED, f"{task.motion.value} path: {res.message}", res.failed_pose
                 )
                 continue
-            kf = frames(res.path[-1], post, res.path, q_via)
-            if task.motion is not MotionKind.FREE or not places(self.problem, task):
-                return SpatialOutcome(kf, None)
-            # a free two-arm carry travels above its post pose, then is set down
-            set_down = self.pick_place.lower(task, agent_set, grips, post, res.path[-1], carrying)
-            if isinstance(set_down, PruneReason):
-                first = first or set_down
-                continue
-            return SpatialOutcome(dataclasses.replace(kf, q_post=set_down.end, place=set_down), None)
+            return SpatialOutcome(frames(res.path[-1], post, res.path, q_via), None)
         return SpatialOutcome(None, first)
 
     def _ik_with_lookahead(
@@ -425,14 +444,18 @@ def symbolic_grips(
     """Who grips what, without geometry, for the modes without a spatial check.
 
     No configuration is known: the motion layer finds them while planning, with
-    the same IK as the spatial check. ``None`` when no arm of the set can grip.
+    the same IK as the spatial check. ``None`` when no arm of the set can grip
+    (or two arms only by one grasp).
     """
     arms_options = grip_candidates(problem, task, agent_set, state)
     if not arms_options:
         return None
-    grips = grasp_options(problem, task, arms_options[0], state)[0]
+    options = grasp_options(problem, task, arms_options[0], state)
+    if not options:  # the arms would need the same grasp
+        return None
+    grips = options[0]
     pre = state.pose(task.object)
-    post = pre if task.motion is MotionKind.STILL else task.post[0]
+    post = pre if task.motion is MotionKind.STILL or not task.post else task.post[0]
     holding = state.holding(task.object)
     held = holding.arms if holding else frozenset()
     return GripChoice(grips, tuple(a for a, _ in grips if a not in held), pre, post)

@@ -18,6 +18,7 @@ assignment.
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -26,6 +27,7 @@ from bmmplan.assignment.heuristics import task_rule
 from bmmplan.assignment.node import Node, PruneReason, Rule
 from bmmplan.assignment.tree import AssignmentTree, BranchStatus, found_when_checked
 from bmmplan.errors import BmmplanError
+from bmmplan.motion.bound import PlanBound, lower_bound
 from bmmplan.motion.segments import FailureKind, MotionFailure
 from bmmplan.motion.window import WindowPlan
 from bmmplan.plan import Plan
@@ -39,7 +41,7 @@ from bmmplan.search_result import (
     collect_stats,
     infeasibility_report,
 )
-from bmmplan.search_setup import Components, Mode, SearchSettings, build_components
+from bmmplan.search_setup import Components, Mode, SearchSettings, auto_improve_time, build_components
 from bmmplan.world.state import WorldState
 
 logger = logging.getLogger(__name__)
@@ -60,9 +62,14 @@ class _Loop:
         window: the window being assigned (0-based).
         round_start: index in ``Components.trees_built`` of this round's first tree.
         best: the plan of least execution time so far.
+        best_bound: its lower bound.
+        first: the first plan found.
+        first_bound: its lower bound.
         first_time: when the first plan was found [s from the start].
         first_cpu: the CPU time the search had spent then [s].
         plans: complete plans found.
+        tried_after_first: complete assignments whose motion was planned after the first plan.
+        improve_until: ``time.perf_counter()`` value at which the improvement stops.
         status: how the search ends, when it does.
     """
 
@@ -74,9 +81,14 @@ class _Loop:
     window: int = 0
     round_start: int = 0
     best: Plan | None = None
+    best_bound: PlanBound | None = None
+    first: Plan | None = None
+    first_bound: PlanBound | None = None
     first_time: float | None = None
     first_cpu: float | None = None
     plans: int = 0
+    tried_after_first: int = 0
+    improve_until: float = math.inf
     status: SearchStatus = SearchStatus.INFEASIBLE
 
     @staticmethod
@@ -139,10 +151,10 @@ class TwoLayerSearch:
         if now > loop.deadline:
             loop.status = SearchStatus.TIMEOUT
             return False
-        if loop.first_time is not None and now - loop.t0 > loop.first_time + self.settings.improve_time:
+        if loop.first is not None and self._improved_enough(loop, now):
             return False
         i = loop.window
-        res = self._tree(loop).next_branch(loop.deadline)
+        res = self._tree(loop).next_branch(self._deadline(loop))
         if res.status is BranchStatus.TIMEOUT:
             loop.status = SearchStatus.TIMEOUT
             return False
@@ -197,27 +209,67 @@ class TwoLayerSearch:
     def _try_assignment(self, loop: _Loop) -> bool:
         """Plan a complete assignment's motion; False when the search ends."""
         n = len(self.windows)
-        outcome = self._plan_motion(loop.leaves, loop.deadline)
+        if loop.first is not None:
+            loop.tried_after_first += 1
+        outcome = self._plan_motion(loop.leaves, self._deadline(loop))
         if isinstance(outcome, Plan):
-            loop.plans += 1
-            if loop.best is None or outcome.cost < loop.best.cost:
-                loop.best = outcome
-            if loop.first_time is None:
-                loop.first_time = time.perf_counter() - loop.t0
-                loop.first_cpu = time.process_time() - loop.cpu0
-            self.progress(
-                ProgressEvent("plan", n - 1, self.parts.branches(), self._planner_calls(), outcome.cost)
-            )
+            self._found(loop, outcome)
             loop.status = SearchStatus.SOLVED
-            if self.settings.improve_time <= 0 or self.settings.mode is Mode.ORACLE:
+            if self._no_improvement() or self._improved_enough(loop, time.perf_counter()):
                 return False
             self._prune(loop, _MotionFailure(n - 1, None, "explored (a plan was found)"))
             return True
-        if time.perf_counter() > loop.deadline:
+        if time.perf_counter() > self._deadline(loop):
             loop.status = SearchStatus.SOLVED if loop.best else SearchStatus.TIMEOUT
             return False
         self._prune(loop, outcome)
         return True
+
+    def _found(self, loop: _Loop, plan: Plan) -> None:
+        """Keep a complete plan: the first one, and the best so far, each with its lower bound."""
+        loop.plans += 1
+        if loop.first is None:
+            loop.first_time = time.perf_counter() - loop.t0
+            loop.first_cpu = time.process_time() - loop.cpu0
+            budget = self.settings.improve_time
+            seconds = auto_improve_time(loop.first_time) if budget is None else budget
+            loop.improve_until = loop.t0 + loop.first_time + seconds
+        if loop.best is None or plan.cost < loop.best.cost:
+            loop.best, loop.best_bound = plan, self._bound(plan)
+        if loop.first is None:
+            loop.first, loop.first_bound = plan, loop.best_bound
+        best = loop.best_bound.value if loop.best_bound is not None else 0.0
+        self.progress(
+            ProgressEvent(
+                "plan",
+                len(self.windows) - 1,
+                self.parts.branches(),
+                self._planner_calls(),
+                plan.cost,
+                loop.best.cost,
+                best,
+            )
+        )
+
+    def _bound(self, plan: Plan) -> PlanBound:
+        return lower_bound(self.robot, self.problem.network, plan.segments, plan.trajectory.positions[0])
+
+    def _no_improvement(self) -> bool:
+        """True when the settings ask for the first plan only."""
+        s = self.settings
+        return s.mode is Mode.ORACLE or (s.improve_assignments <= 0 and s.improve_time == 0)
+
+    def _improved_enough(self, loop: _Loop, now: float) -> bool:
+        """True when the improvement budget after the first plan is spent."""
+        if self.settings.improve_assignments > 0:
+            return loop.tried_after_first >= self.settings.improve_assignments
+        return now > loop.improve_until
+
+    def _deadline(self, loop: _Loop) -> float:
+        """When the current step must stop: the time limit, or sooner the end of a timed improvement."""
+        if loop.first is None or self.settings.improve_assignments > 0:
+            return loop.deadline
+        return min(loop.deadline, loop.improve_until)
 
     def _prune(self, loop: _Loop, failure: _MotionFailure) -> None:
         """Prune the node whose motion failed (the branch's leaf when no task is named); go back to its window."""
@@ -249,6 +301,10 @@ class TwoLayerSearch:
             report,
             loop.first_cpu,
             time.process_time() - loop.cpu0,
+            loop.best_bound,
+            loop.first,
+            loop.first_bound,
+            loop.tried_after_first,
         )
 
     def _restart(self, round_start: int) -> bool:

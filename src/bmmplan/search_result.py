@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 from bmmplan.assignment.node import NodeStatus
 from bmmplan.assignment.tree import AssignmentTree
+from bmmplan.motion.bound import PlanBound
 from bmmplan.plan import Plan
 from bmmplan.problem.windows import Window
 
@@ -35,6 +36,8 @@ class ProgressEvent:
         branches: complete window branches found so far.
         planner_calls: motion-planner calls so far.
         cost: the plan's execution time [s] (``plan`` events).
+        best: the least execution time of the plans found so far [s] (``plan`` events).
+        bound: the lower bound on the best plan's execution time [s] (``plan`` events).
     """
 
     kind: str
@@ -42,6 +45,8 @@ class ProgressEvent:
     branches: int
     planner_calls: int
     cost: float = 0.0
+    best: float = 0.0
+    bound: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -82,6 +87,11 @@ class SearchResult:
         first_plan_cpu_s: the process's CPU time spent by then [s] (a measure
             that other processes on a busy machine do not inflate).
         cpu_s: the search's CPU time [s].
+        bound: the lower bound on ``plan``'s execution time (``None`` without a plan).
+        first_plan: the first plan found (``plan`` when the search stopped there).
+        first_bound: the lower bound on the first plan's execution time.
+        improve_assignments: complete assignments whose motion was planned after
+            the first plan, while improving it.
     """
 
     status: SearchStatus
@@ -95,6 +105,10 @@ class SearchResult:
     report: InfeasibilityReport | None = None
     first_plan_cpu_s: float | None = None
     cpu_s: float = 0.0
+    bound: PlanBound | None = None
+    first_plan: Plan | None = None
+    first_bound: PlanBound | None = None
+    improve_assignments: int = 0
 
     @property
     def solved(self) -> bool:

@@ -94,7 +94,14 @@ class SearchSettings:
     Attributes:
         mode: full, an ablation mode (see :class:`Techniques`) or oracle.
         time_limit: t_max, the overall limit [s].
-        improve_time: after the first plan, keep looking for a faster one this long [s].
+        improve_time: after the first plan, keep looking for a faster one this long [s]
+            (0: stop at the first plan; ``None``: :func:`auto_improve_time` of the
+            first plan's search time, what ``bmmplan solve`` does by default). The
+            plan found then depends on the machine's speed; see ``improve_assignments``.
+        improve_assignments: when positive, the budget is a count instead: after the
+            first plan, plan the motion of at most this many more complete
+            assignments (``improve_time`` is then not used; only ``time_limit``
+            stops it sooner). The same seed then gives the same final plan.
         seed: the seed of every random choice.
         assignment: for the oracle, (task, agent-set name) pairs to plan.
         ik: numerical IK settings.
@@ -111,7 +118,8 @@ class SearchSettings:
 
     mode: Mode = Mode.FULL
     time_limit: float = 60.0
-    improve_time: float = 0.0
+    improve_time: float | None = 0.0
+    improve_assignments: int = 0
     seed: int = 0
     assignment: tuple[tuple[str, str], ...] = ()
     ik: IKSettings = field(default_factory=IKSettings)
@@ -120,6 +128,18 @@ class SearchSettings:
     capability: CapabilitySettings | None = None
     closed_form_samples: int = 16
     restarts: int = 4
+
+
+AUTO_IMPROVE_FACTOR = 2.0  # the default budget: twice the first plan's search time,
+AUTO_IMPROVE_MIN_S = 2.0  # but at least 2 s
+AUTO_IMPROVE_MAX_S = 10.0  # and at most 10 s
+
+
+def auto_improve_time(first_plan_s: float) -> float:
+    """The default improvement budget [s] after a first plan found in ``first_plan_s`` [s]:
+    twice that, within 2-10 s (a user who waited for the first plan waits about as long
+    again, never more than 10 s for a plan that is already valid)."""
+    return min(AUTO_IMPROVE_MAX_S, max(AUTO_IMPROVE_MIN_S, AUTO_IMPROVE_FACTOR * first_plan_s))
 
 
 @dataclass

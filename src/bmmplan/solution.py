@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from bmmplan.assignment.tree import AssignmentTree
+from bmmplan.motion.bound import PlanBound
 from bmmplan.plan import Plan, TimedSegment
 from bmmplan.problem.model import Problem
 from bmmplan.robot.agents import Agent
@@ -121,7 +122,12 @@ def solution_dict(
         "seed": seed,
         "status": result.status.value,
         "windows": [{"index": w.index, "tasks": list(w.tasks)} for w in result.windows],
-        "stats": {**result.stats, "first_plan_s": result.first_plan_s, "plans_found": result.plans_found},
+        "stats": {
+            **result.stats,
+            "first_plan_s": result.first_plan_s,
+            "plans_found": result.plans_found,
+            "improve_assignments": result.improve_assignments,
+        },
     }
     out["trees"] = [tree_dict(t) for t in result.trees]
     if result.report is not None:
@@ -136,6 +142,12 @@ def solution_dict(
     out.update(
         {
             "cost_s": plan.cost,
+            **_bound(plan, result.bound),
+            "first_plan": {
+                "found_s": result.first_plan_s,
+                **({"cost_s": result.first_plan.cost} if result.first_plan is not None else {}),
+                **(_bound(result.first_plan, result.first_bound) if result.first_plan is not None else {}),
+            },
             "joint_names": list(robot.joint_names),
             "assignments": [
                 {"task": r.task, "agents": r.agents, "grip_arms": list(r.grip_arms), "window": r.window}
@@ -166,6 +178,17 @@ def solution_dict(
         }
     )
     return out
+
+
+def _bound(plan: Plan, bound: PlanBound | None) -> dict[str, Any]:
+    """A plan's lower bound and its ratio, as data (nothing when it was not computed)."""
+    if bound is None:
+        return {}
+    return {
+        "lower_bound_s": bound.value,
+        "bound_ratio": bound.ratio(plan.cost),
+        "lower_bound": {"critical_tasks": list(bound.critical_tasks), "agents_s": bound.agents},
+    }
 
 
 def tree_dict(tree: AssignmentTree) -> dict[str, Any]:

@@ -71,9 +71,27 @@ def solve(
         ),
     ] = ModeChoice.full,
     improve: Annotated[
-        float,
-        typer.Option("--improve", help=escape("After the first plan, look for a faster one this long [s].")),
-    ] = 0.0,
+        float | None,
+        typer.Option(
+            "--improve",
+            help=escape(
+                "After the first plan, look for a faster one this long [s]; 0: the first plan only. "
+                "Default: twice the first plan's search time, within 2-10 s "
+                "(the plan then depends on the machine's speed)."
+            ),
+            show_default=False,
+        ),
+    ] = None,
+    improve_assignments: Annotated[
+        int,
+        typer.Option(
+            "--improve-assignments",
+            help=escape(
+                "Instead of --improve: after the first plan, plan the motion of this many more "
+                "complete assignments (the same seed then gives the same plan)."
+            ),
+        ),
+    ] = 0,
     no_viz: Annotated[
         bool, typer.Option("--no-viz", help="Write solution.json and trajectory.csv only.")
     ] = False,
@@ -83,6 +101,10 @@ def solve(
 
     if time_limit <= 0:
         raise fail(f"--time-limit: expected a positive number of seconds, got {time_limit}")
+    if improve is not None and not improve >= 0:
+        raise fail(f"--improve: expected a number of seconds >= 0, got {improve}")
+    if improve_assignments < 0:
+        raise fail(f"--improve-assignments: expected a count >= 0, got {improve_assignments}")
     try:
         prob = resolve_problem(problem, mesh_dirs=mesh_dir or ())
         robot = robot_for(prob)
@@ -93,23 +115,35 @@ def solve(
     from bmmplan.search_setup import Mode, SearchSettings
 
     settings = SearchSettings(
-        mode=Mode(mode.value), time_limit=time_limit, improve_time=improve, seed=seed, spatial=_spatial()
+        mode=Mode(mode.value),
+        time_limit=time_limit,
+        improve_time=improve,
+        improve_assignments=improve_assignments,
+        seed=seed,
+        spatial=_spatial(),
     )
     console.print(
         f"[bold]{prob.name}[/]: {len(prob.network.tasks)} tasks, mode {mode.value}, seed {seed}, t_max {time_limit:g} s"
     )
     t0 = time.perf_counter()
     status = Text("preparing (capability maps, IK)...")
+    improving = False  # a plan was found: the search is improving it
     with Live(status, console=console, refresh_per_second=8, transient=True) as live:
 
         def progress(event: ProgressEvent) -> None:
+            nonlocal improving
             what = {"branch": "assigning", "motion": "planning motion", "plan": "plan found"}[event.kind]
             line = (
                 f"{time.perf_counter() - t0:6.1f} s  window {event.window + 1}  {what}  "
                 f"branches {event.branches}  planner calls {event.planner_calls}"
             )
             if event.kind == "plan":
-                line += f"  cost {event.cost:.1f} s"
+                line += f"  cost {event.cost:.1f} s  best {event.best:.1f} s"
+                if event.bound > 0:
+                    line += f" ({event.best / event.bound:.2f}x its lower bound)"
+            elif improving:
+                line = f"improving: {line}"
+            improving = improving or event.kind == "plan"
             live.update(Text(line))
 
         try:
@@ -175,12 +209,13 @@ def _report(result: SearchResult, paths: list[Path], check: ValidationReport | N
 
     st = result.stats
     if result.plan is not None:
-        table = Table(title=f"plan: execution time {result.plan.cost:.2f} s")
+        table = Table(title=f"plan: execution time {result.plan.cost:.2f} s{_gap(result)}")
         for col in ("task", "agent set", "start [s]", "end [s]", "duration [s]"):
             table.add_column(escape(col), justify="left" if col in ("task", "agent set") else "right")
         for r in result.plan.schedule:
             table.add_row(r.task, r.agents, f"{r.start:.2f}", f"{r.end:.2f}", f"{r.duration:.2f}")
         console.print(table)
+        console.print(_improvement(result), highlight=False)
         console.print(
             f"first plan after {result.first_plan_s:.2f} s; search {result.elapsed_s:.2f} s; "
             f"planner calls {st['planner_calls']} ({st['p2p_failed']} failed); IK calls {st['ik_calls']}; "
@@ -205,3 +240,25 @@ def _report(result: SearchResult, paths: list[Path], check: ValidationReport | N
         for line in result.report.lines():
             console.print(f"  {line}", highlight=False)
     console.print("outputs: " + ", ".join(str(p) for p in paths), highlight=False)
+
+
+def _gap(result: SearchResult) -> str:
+    """ ", lower bound B s (R x)" for the plan's title."""
+    if result.bound is None or result.plan is None:
+        return ""
+    return f", lower bound {result.bound.value:.2f} s ({result.bound.ratio(result.plan.cost):.2f}x)"
+
+
+def _improvement(result: SearchResult) -> str:
+    """What the improvement after the first plan did, in one line."""
+    first, bound = result.first_plan, result.first_bound
+    if first is None or result.plan is None or result.first_plan_s is None:
+        return ""
+    ratio = f" ({bound.ratio(first.cost):.2f}x its lower bound)" if bound is not None else ""
+    if result.improve_assignments == 0:
+        return f"first plan {first.cost:.2f} s{ratio}; no other assignment tried after it"
+    return (
+        f"first plan {first.cost:.2f} s{ratio}; improved to {result.plan.cost:.2f} s in "
+        f"{result.elapsed_s - result.first_plan_s:.1f} s ({result.improve_assignments} more assignments "
+        f"planned, {result.plans_found} plans)"
+    )

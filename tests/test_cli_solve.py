@@ -27,14 +27,18 @@ def test_scenarios_lists_names_first() -> None:
 
 
 def test_solve_writes_every_output(tmp_path: Path) -> None:
-    """The default scenario solves: exit 0, a summary table, and all five files."""
+    """The default scenario solves: exit 0, a summary table with the plan's lower bound and what the
+    improvement after the first plan (on by default) did, and all five files."""
     out = runner.invoke(app, ["solve", "--out", str(tmp_path), "--seed", "0"])
     assert out.exit_code == 0, out.output
     assert "pick_part" in out.output and "execution time" in out.output
+    assert "lower bound" in out.output and "first plan" in out.output
     for name in ("solution.json", "trajectory.csv", "schedule.png", "replay.html", "tree.html"):
         assert (tmp_path / name).is_file(), name
     data = json.loads((tmp_path / "solution.json").read_text())
     assert data["status"] == "solved" and len(data["assignments"]) == 4
+    assert 0 < data["lower_bound_s"] <= data["cost_s"] <= data["first_plan"]["cost_s"]
+    assert data["bound_ratio"] == data["cost_s"] / data["lower_bound_s"]
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
 
 
@@ -69,6 +73,8 @@ def test_bad_input_exits_2_with_one_message(tmp_path: Path) -> None:
         (["solve", "no_such_scenario"], "built-in scenarios"),
         (["solve", str(bad)], "tasks[0].object"),
         (["solve", "--time-limit", "-1"], "--time-limit"),
+        (["solve", "--improve", "-2"], "--improve"),
+        (["solve", "--improve-assignments", "-1"], "--improve-assignments"),
     ]
     for args, needle in cases:
         out = runner.invoke(app, args)
@@ -79,7 +85,9 @@ def test_bad_input_exits_2_with_one_message(tmp_path: Path) -> None:
 
 def test_solve_validates_its_plan_and_says_so(tmp_path: Path) -> None:
     """The summary says the plan passed the validator; solution.json records the check."""
-    out = runner.invoke(app, ["solve", "rod_from_box", "--out", str(tmp_path), "--no-viz", "--seed", "1"])
+    out = runner.invoke(
+        app, ["solve", "rod_from_box", "--out", str(tmp_path), "--no-viz", "--seed", "1", "--improve", "0"]
+    )
     assert out.exit_code == 0, out.output
     assert "validated:" in out.output and "no violation" in out.output
     data = json.loads((tmp_path / "solution.json").read_text())
@@ -100,7 +108,9 @@ def test_a_plan_that_fails_validation_is_not_reported_as_solved(tmp_path: Path, 
         return dataclasses.replace(report, status=validation.ValidationStatus.INVALID, violations=(bad,))
 
     monkeypatch.setattr(validation, "validate", planted)
-    out = runner.invoke(app, ["solve", "rod_from_box", "--out", str(tmp_path), "--no-viz", "--seed", "1"])
+    out = runner.invoke(
+        app, ["solve", "rod_from_box", "--out", str(tmp_path), "--no-viz", "--seed", "1", "--improve", "0"]
+    )
     assert out.exit_code == 1, out.output
     assert "invalid plan" in out.output and "(planted)" in out.output
     data = json.loads((tmp_path / "solution.json").read_text())
@@ -110,7 +120,9 @@ def test_a_plan_that_fails_validation_is_not_reported_as_solved(tmp_path: Path, 
 
 def test_solve_takes_every_ablation_mode(tmp_path: Path) -> None:
     """--mode no-rules solves and records its mode; an unknown mode exits 2 naming the choices."""
-    out = runner.invoke(app, ["solve", "--mode", "no-rules", "--out", str(tmp_path), "--no-viz"])
+    out = runner.invoke(
+        app, ["solve", "--mode", "no-rules", "--out", str(tmp_path), "--no-viz", "--improve", "0"]
+    )
     assert out.exit_code == 0, out.output
     assert "mode no-rules" in out.output
     assert json.loads((tmp_path / "solution.json").read_text())["mode"] == "no-rules"

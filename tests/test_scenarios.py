@@ -34,8 +34,12 @@ def test_scenario_solves_with_a_valid_plan(name: str, robot: Robot) -> None:
     result = solve(problem, SearchSettings(seed=0, time_limit=120), robot=robot)
     assert result.plan is not None, result.report.lines() if result.report else result.status
     assert set(result.plan.assignment()) == set(problem.network.names)
-    report = validate(solution_dict(result, problem, robot, "full", 0), problem, robot=robot)
+    data = solution_dict(result, problem, robot, "full", 0)
+    report = validate(data, problem, robot=robot)
     assert report.valid, [str(v) for v in report.violations]
+    # the lower bound on the execution time is one: no plan is shorter than it
+    assert result.bound is not None and 0.0 < result.bound.value <= result.plan.cost
+    assert data["lower_bound_s"] == result.bound.value and data["bound_ratio"] >= 1.0
     pruned = result.stats["nodes_pruned"]
     assert any(pruned.get(rule, 0) for rule in ("capability-map", "ik", "collision", "constrained")), (
         "the scenario should make the spatial check prune something"

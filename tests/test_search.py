@@ -165,3 +165,22 @@ def test_stats_cover_every_phase(full: SearchResult) -> None:
     assert st["planner_calls"] >= 1 and st["nodes_generated"] > st["nodes_expanded"]
     assert sum(st["nodes_pruned"].values()) > 0
     assert set(st["time_by_phase_s"]) >= {"spatial", "motion_p2p", "timing"}
+
+
+def test_improving_keeps_the_first_plan_and_a_count_budget_is_deterministic(
+    full: SearchResult, board: Problem, robot: Robot
+) -> None:
+    """With a budget of assignments after the first plan, the first plan is the one a search that
+    stops there returns; the final plan is no slower, within its lower bound, and the same twice."""
+    settings = SearchSettings(seed=0, spatial=FAST, improve_assignments=2)
+    runs = [TwoLayerSearch(board, robot, settings).run() for _ in range(2)]
+    assert full.plan is not None and full.first_plan is full.plan and full.improve_assignments == 0
+    for run in runs:
+        assert run.plan is not None and run.first_plan is not None and run.bound is not None
+        assert np.array_equal(run.first_plan.trajectory.positions, full.plan.trajectory.positions)
+        assert run.first_plan.assignment() == full.plan.assignment()
+        assert run.plan.cost <= run.first_plan.cost and run.bound.value <= run.plan.cost
+        assert 1 <= run.improve_assignments <= 2
+    a, b = (r.plan for r in runs)
+    assert a is not None and b is not None and a.assignment() == b.assignment()
+    assert np.array_equal(a.trajectory.positions, b.trajectory.positions)

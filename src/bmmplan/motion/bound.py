@@ -115,10 +115,11 @@ def lower_bound(
     edges: list[tuple[Event, Event, float]] = []
     edges += _task_edges(network, [segments[k].segment for k in order], order)
     agents: dict[str, float] = {}
-    q_end = segments[order[-1]].segment.trajectory.positions[-1] if order else np.asarray(q_start)
     for agent in Agent:
         points = _agent_points(robot, agent, [segments[k].segment for k in order], order)
-        points = [_Point(START, np.asarray(q_start, dtype=float), True), *points, _Point(END, q_end, True)]
+        first = _Point(START, np.asarray(q_start, dtype=float), True)
+        # after its last segment the agent stays where that one left it
+        points = [first, *points, _Point(END, (points or [first])[-1].q, True)]
         mine = _agent_edges(robot, robot.indices(agent), points)
         edges += mine
         agents[agent.value] = _longest(mine)[0]
@@ -159,17 +160,23 @@ def _task_edges(
 
 def _agent_points(robot: Robot, agent: Agent, segments: list[Segment], index: list[int]) -> list[_Point]:
     """The agent's key frames in order: the ends of the segments that move it, and for
-    the base every rest mark (the base stands while a hand closes or opens)."""
+    the base every rest mark (the base stands while a hand closes or opens). An agent
+    at rest stays at rest until a segment moves it: the start of its next segment is at
+    rest too (the plan's start is the first point, at rest)."""
     idx = list(robot.indices(agent))
     points: list[_Point] = []
+    resting = True
     for seg, k in zip(segments, index, strict=True):
         pos = seg.trajectory.positions
         moves = bool(np.any(np.ptp(pos[:, idx], axis=0) > SAME)) if idx else False
         marks = agent is Agent.BASE
-        if moves or (marks and seg.kind in _REST_AT_START):
-            points.append(_Point(("a", k), pos[0], seg.kind in _REST_AT_START))
-        if moves or (marks and seg.kind in _REST_AT_END):
-            points.append(_Point(("b", k), pos[-1], seg.kind in _REST_AT_END))
+        rest_a, rest_b = seg.kind in _REST_AT_START, seg.kind in _REST_AT_END
+        if moves or (marks and rest_a):
+            resting = resting or rest_a
+            points.append(_Point(("a", k), pos[0], resting))
+        resting = rest_b or (resting and not moves)
+        if moves or (marks and rest_b):
+            points.append(_Point(("b", k), pos[-1], resting))
     return points
 
 

@@ -46,6 +46,10 @@ def test_full_and_oracle_solve_with_valid_plans(records: tuple[RunRecord, ...]) 
         assert 0 < r.time_s <= r.elapsed_s <= r.time_limit_s
         assert r.counts["planner_calls"] >= 1 and r.counts["ik_calls"] >= 1
         assert r.cost_s is not None and r.cost_s > 0 and r.validation_s > 0
+        assert r.lower_bound_s is not None and 0 < r.lower_bound_s <= r.cost_s
+    # full mode improves its first plan (by default), the oracle plans only the final assignment
+    assert full.first_cost_s is not None and full.cost_s is not None and full.cost_s <= full.first_cost_s
+    assert oracle.first_cost_s == oracle.cost_s
 
 
 def test_baseline_runs_without_capability_map(one_pick: Problem, robot: Robot) -> None:

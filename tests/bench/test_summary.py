@@ -30,6 +30,9 @@ def _run(scenario: str, mode: str, seed: int, time_s: float, outcome: Outcome = 
         violations=("collision at 1.000 s: left_link_5 hits table",) if outcome is Outcome.INVALID else (),
         counts={"planner_calls": 10 * (seed + 1), "ik_calls": 5, "p2p_failed": 0},
         cpu_s=(time_s if outcome is Outcome.SOLVED else limit) / 2,
+        lower_bound_s=5.0 if outcome is not Outcome.UNSOLVED else None,
+        first_cost_s=12.0 + seed if outcome is not Outcome.UNSOLVED else None,
+        first_lower_bound_s=5.0 if outcome is not Outcome.UNSOLVED else None,
     )
 
 
@@ -129,3 +132,14 @@ def test_the_paper_table_keeps_its_three_modes_beside_the_ablation() -> None:
     data = bench_summary(BenchResult(BenchSettings(scenarios=("long_part",)), tuple(records), 9.0), MACHINE)
     row = next(line for line in markdown(data).splitlines() if line.startswith("| long_part | Task 1 |"))
     assert row.count("|") == 12 and "100% / 100% / 100% |" in row
+
+
+def test_first_and_final_plans_are_reported_against_their_lower_bounds() -> None:
+    """Full mode's first and final execution times, each over its lower bound: medians and the worst."""
+    data = bench_summary(_result(), MACHINE)
+    full = data["scenarios"]["long_part"]["full"]
+    assert full["first_cost_s_median"] == 13.0 and full["cost_s_median"] == 11.0
+    assert full["bound_ratio_median"] == pytest.approx(2.2) and full["bound_ratio_max"] == pytest.approx(2.4)
+    assert full["first_bound_ratio_median"] == pytest.approx(2.6)
+    assert data["runs"][0]["bound_ratio"] == pytest.approx(2.0)
+    assert "| long_part | 13.00 | 2.60 (2.80) | 11.00 | 2.20 (2.40) | 5.00 |" in markdown(data)

@@ -125,6 +125,26 @@ def work_table(data: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def bound_table(data: dict[str, Any]) -> str:
+    """Full mode's first and final plans against their lower bounds (medians, and the worst ratio)."""
+    lines = [
+        "| scenario | first [s] | first / LB | final [s] | final / LB | LB [s] |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for name, modes in data["scenarios"].items():
+        s = modes.get("full")
+        if s is None:
+            continue
+        lines.append(
+            f"| {name} | {_num(s.get('first_cost_s_median'))} "
+            f"| {_num(s.get('first_bound_ratio_median'))} ({_num(s.get('first_bound_ratio_max'))}) "
+            f"| {_num(s.get('cost_s_median'))} "
+            f"| {_num(s.get('bound_ratio_median'))} ({_num(s.get('bound_ratio_max'))}) "
+            f"| {_num(s.get('lower_bound_s_median'))} |"
+        )
+    return "\n".join(lines)
+
+
 def scaling_table(scaling: dict[str, Any]) -> str:
     """One row per size, then the growth exponents."""
     lines = [
@@ -209,6 +229,20 @@ def _table_ii_section(data: dict[str, Any]) -> list[str]:
         "## Work per run (medians)",
         "",
         work_table(data),
+        "",
+        "## Execution time against its lower bound (full mode; median (worst) over seeds)",
+        "",
+        "First: the first plan; final: after the improvement"
+        + (
+            f" ({s['improve_assignments']} assignments)"
+            if s.get("improve_assignments")
+            else " (the default budget)"
+            if s.get("improve_time") is None
+            else f" ({s['improve_time']:g} s)"
+        )
+        + "; LB: the final plan's lower bound (docs/solution-format.md#lower-bound).",
+        "",
+        bound_table(data),
     ]
 
 

@@ -58,6 +58,11 @@ class BenchSettings:
             no-caching, no-rules) [s], large so that they finish where they can.
         use_capability_map: full and oracle query the capability maps.
         modes: the modes to run; oracle needs full (it plans full's assignment).
+        improve_time: full mode's improvement after its first plan [s] (``None``: the
+            default of ``bmmplan solve``, :func:`~bmmplan.search_setup.auto_improve_time`;
+            0: none). The other modes stop at their first plan: the table compares the
+            time to it.
+        improve_assignments: instead, a count of assignments (see :class:`SearchSettings`).
 
     Raises:
         BmmplanError: no seeds, a non-positive limit, or oracle without full.
@@ -69,10 +74,17 @@ class BenchSettings:
     baseline_time_limit: float = 300.0
     use_capability_map: bool = True
     modes: tuple[Mode, ...] = MODES
+    improve_time: float | None = None
+    improve_assignments: int = 0
 
     def __post_init__(self) -> None:
         if self.seeds < 1:
             raise BmmplanError(f"seeds: expected at least 1, got {self.seeds}")
+        if (self.improve_time is not None and not self.improve_time >= 0) or self.improve_assignments < 0:
+            raise BmmplanError(
+                f"improvement: expected seconds and a count >= 0, got {self.improve_time} "
+                f"and {self.improve_assignments}"
+            )
         if min(self.time_limit, self.baseline_time_limit) <= 0:
             raise BmmplanError(
                 f"time limits: expected positive seconds, got {self.time_limit} and {self.baseline_time_limit}"
@@ -112,7 +124,11 @@ class RunRecord:
         elapsed_s: the search's wall time [s].
         validation_s: the validator's wall time [s] (0 without a plan).
         search_status: the search's own status (solved, infeasible, timeout).
-        cost_s: the plan's execution time [s] (``None`` without a plan).
+        cost_s: the plan's execution time [s] (``None`` without a plan): the final
+            plan, after the improvement (full mode).
+        lower_bound_s: the lower bound on its execution time [s] (docs/solution-format.md).
+        first_cost_s: the first plan's execution time [s].
+        first_lower_bound_s: the lower bound on the first plan's [s].
         assignment: (task, agent set) pairs of the plan, sorted by task.
         violations: the first violation messages of an invalid plan.
         counts: planner calls, IK calls and the other counts of the search.
@@ -136,6 +152,19 @@ class RunRecord:
     violations: tuple[str, ...]
     counts: dict[str, int] = field(default_factory=dict)
     cpu_s: float = 0.0
+    lower_bound_s: float | None = None
+    first_cost_s: float | None = None
+    first_lower_bound_s: float | None = None
+
+    @property
+    def bound_ratio(self) -> float | None:
+        """The final plan's execution time over its lower bound."""
+        return _over(self.cost_s, self.lower_bound_s)
+
+    @property
+    def first_bound_ratio(self) -> float | None:
+        """The first plan's execution time over its lower bound."""
+        return _over(self.first_cost_s, self.first_lower_bound_s)
 
     @property
     def solved(self) -> bool:
@@ -148,7 +177,13 @@ class RunRecord:
         out["outcome"] = self.outcome.value
         out["assignment"] = dict(self.assignment)
         out["violations"] = list(self.violations)
+        out["bound_ratio"] = self.bound_ratio
+        out["first_bound_ratio"] = self.first_bound_ratio
         return out
+
+
+def _over(a: float | None, b: float | None) -> float | None:
+    return a / b if a is not None and b else None
 
 
 @dataclass(frozen=True)
@@ -205,9 +240,12 @@ def run_one(
         settings: limits and spatial settings.
         assignment: for the oracle, the (task, agent set) pairs to plan.
     """
+    full = mode is Mode.FULL
     search_settings = SearchSettings(
         mode=mode,
         time_limit=settings.limit(mode),
+        improve_time=settings.improve_time if full else 0.0,
+        improve_assignments=settings.improve_assignments if full else 0,
         seed=seed,
         assignment=assignment,
         spatial=SpatialSettings(use_capability_map=settings.use_capability_map),
@@ -252,6 +290,11 @@ def _record(
         cpu_s=float(result.first_plan_cpu_s)
         if solved and result.first_plan_cpu_s is not None
         else result.cpu_s,
+        lower_bound_s=result.bound.value if result.bound is not None and cost is not None else None,
+        first_cost_s=result.first_plan.cost if result.first_plan is not None and cost is not None else None,
+        first_lower_bound_s=result.first_bound.value
+        if result.first_bound is not None and cost is not None
+        else None,
     )
 
 

@@ -11,7 +11,10 @@ The layout of ``bench.json``::
 
 MODE holds ``time_s_median`` (``_min``, ``_max``), ``cpu_s_median`` (the same, of
 CPU time), ``planner_calls_median``,
-``ik_calls_median``, ``cost_s_median``, ``solved`` (the fraction of seeds with a
+``ik_calls_median``, ``cost_s_median`` (the final plan's execution time),
+``first_cost_s_median`` (the first plan's), ``lower_bound_s_median``,
+``bound_ratio_median`` / ``_max`` and ``first_bound_ratio_median`` / ``_max`` (each
+plan's execution time over its lower bound), ``solved`` (the fraction of seeds with a
 valid plan), ``invalid`` (plans the validator rejected) and ``runs``. A run that
 did not solve counts with its time limit; a ratio whose denominator has such
 runs is an upper bound (``bound: "upper"``), and one whose numerator has them
@@ -76,6 +79,14 @@ def mode_summary(runs: Sequence[RunRecord]) -> dict[str, Any]:
         "branches_median": _median([r.counts.get("branches", 0) for r in runs]),
         "restarts_max": max((r.counts.get("restarts", 0) for r in runs), default=None),
         "cost_s_median": _median([r.cost_s for r in solved if r.cost_s is not None]),
+        "first_cost_s_median": _median([r.first_cost_s for r in solved if r.first_cost_s is not None]),
+        "lower_bound_s_median": _median([r.lower_bound_s for r in solved if r.lower_bound_s is not None]),
+        "bound_ratio_median": _median([x for r in solved if (x := r.bound_ratio) is not None]),
+        "bound_ratio_max": max((x for r in solved if (x := r.bound_ratio) is not None), default=None),
+        "first_bound_ratio_median": _median([x for r in solved if (x := r.first_bound_ratio) is not None]),
+        "first_bound_ratio_max": max(
+            (x for r in solved if (x := r.first_bound_ratio) is not None), default=None
+        ),
         "validation_s_median": _median([r.validation_s for r in solved]),
     }
 

@@ -81,6 +81,21 @@ def bench(
     scaling_time_limit: Annotated[
         float, typer.Option("--scaling-time-limit", help="t_max of each scaling size, in seconds.")
     ] = 600.0,
+    improve: Annotated[
+        float | None,
+        typer.Option(
+            "--improve",
+            help="Full mode's improvement after its first plan, in seconds (default: as bmmplan solve; 0: none).",
+            show_default=False,
+        ),
+    ] = None,
+    improve_assignments: Annotated[
+        int,
+        typer.Option(
+            "--improve-assignments",
+            help="Instead of --improve: this many more complete assignments after the first plan.",
+        ),
+    ] = 0,
 ) -> None:
     """Benchmark full mode against oracle, baseline and one ablation per technique (the paper's
     Table II), and optionally the scaling."""
@@ -88,7 +103,15 @@ def bench(
 
     try:
         table_settings = (
-            _table_settings(scenarios, seeds, time_limit, baseline_time_limit, modes, capmap)
+            _table_settings(
+                scenarios,
+                seeds,
+                time_limit,
+                baseline_time_limit,
+                modes,
+                capmap,
+                (improve, improve_assignments),
+            )
             if table
             else None
         )
@@ -104,7 +127,13 @@ def bench(
 
 
 def _table_settings(
-    scenarios: str, seeds: int, limit: float, baseline_limit: float, modes: str, capmap: bool
+    scenarios: str,
+    seeds: int,
+    limit: float,
+    baseline_limit: float,
+    modes: str,
+    capmap: bool,
+    improve: tuple[float | None, int],
 ) -> BenchSettings:
     from bmmplan.bench.runner import BenchSettings
     from bmmplan.search_setup import Mode
@@ -116,6 +145,8 @@ def _table_settings(
         baseline_time_limit=baseline_limit,
         use_capability_map=capmap,
         modes=tuple(Mode(m) for m in _modes(modes)),
+        improve_time=improve[0],
+        improve_assignments=improve[1],
     )
     settings.names()  # unknown scenarios fail here, before any run
     return settings
@@ -139,6 +170,8 @@ def _scaling_settings(sizes: str, limit: float, capmap: bool) -> ScalingSettings
 def _print_run(record: RunRecord) -> None:
 
     cost = f", plan {record.cost_s:.1f} s" if record.cost_s is not None else ""
+    if record.bound_ratio is not None and record.first_cost_s is not None:
+        cost += f" ({record.bound_ratio:.2f}x its lower bound; first plan {record.first_cost_s:.1f} s)"
     console.print(
         f"{record.scenario:<14} {record.mode:<9} seed {record.seed}: {record.outcome.value:<8} "
         f"{record.time_s:8.2f} s, planner calls {record.counts.get('planner_calls', 0)}, "

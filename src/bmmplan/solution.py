@@ -206,6 +206,7 @@ def tree_dict(tree: AssignmentTree) -> dict[str, Any]:
                 "status": n.status.value,
                 "rule": n.reason.rule.value if n.reason is not None else None,
                 "reason": n.reason.detail if n.reason is not None else None,
+                "travel_s": n.travel_s,
             }
             for n in tree.nodes
         ],

@@ -56,6 +56,8 @@ class Node:
     """One node of an assignment tree (the tree owns and updates it).
 
     The virtual root has no task; a leaf node is the last task of a branch.
+    ``travel_s`` is the estimated time [s] to pass its key frames from where the
+    robot is (:func:`~bmmplan.robot.travel.keyframe_time`), once they are found.
     """
 
     id: int
@@ -68,6 +70,7 @@ class Node:
     reason: PruneReason | None = None
     keyframes: KeyFrames | None = None
     children: list[Node] = field(default_factory=list)
+    travel_s: float | None = None
 
     @property
     def label(self) -> str:

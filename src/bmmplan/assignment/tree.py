@@ -5,11 +5,14 @@ times the six agent sets in the fixed DOF order, so lower-DOF assignments are
 tried first (the branch-guiding heuristic). Each child is pruned at birth by
 the task-constraint rules; its spatial check runs when the search first reaches
 it, so siblings after the first feasible one cost nothing unless the search
-backs up to them. The order in which branches are found is the same as with
-checks at birth. A pruned node keeps its reason. Without task rules (an
-ablation) a node that breaks one is kept at birth and pruned after its spatial
-check instead; a node whose motion failed is never returned again, nor is
-anything below it.
+backs up to them. Where the DOF order leaves a choice (``left`` or ``right``,
+``left+base`` or ``right+base`` for one task), both are checked when the
+search reaches them and the one whose key frames the robot reaches sooner
+(:func:`~bmmplan.robot.travel.keyframe_time` from where it stands, kept as the
+node's ``travel_s``) goes first. A pruned node keeps its reason. Without task
+rules (an ablation) a node that breaks one is kept at birth and pruned after
+its spatial check instead; a node whose motion failed is never returned again,
+nor is anything below it.
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from bmmplan.assignment.heuristics import task_rule
 from bmmplan.assignment.node import Node, NodeStatus, PruneReason, Rule
 from bmmplan.assignment.spatial import SpatialChecker, symbolic_keyframes
@@ -30,6 +35,7 @@ from bmmplan.problem.model import Problem
 from bmmplan.problem.windows import Window
 from bmmplan.robot.agents import AgentSet
 from bmmplan.robot.robot import Robot
+from bmmplan.robot.travel import keyframe_time
 from bmmplan.world.keyframes import KeyFrames
 from bmmplan.world.state import WorldState
 from bmmplan.world.transition import advance
@@ -108,7 +114,7 @@ class AssignmentTree:
         self.stats = TreeStats()
         self.root = Node(0, None, None, None, start)
         self.nodes: list[Node] = [self.root]
-        self._heap: list[tuple[int, int, Node]] = [(0, 0, self.root)]
+        self._heap: list[tuple[int, int, float, int, Node | _Tie]] = [(0, 0, 0.0, 0, self.root)]
         self._seq = 1
 
     def next_branch(self, deadline: float = float("inf")) -> BranchResult:
@@ -120,8 +126,12 @@ class AssignmentTree:
         while self._heap:
             if time.perf_counter() > deadline:
                 return BranchResult(BranchStatus.TIMEOUT)
-            _, _, node = heapq.heappop(self._heap)
-            if _below_failed(node) or not self._settle(node, deadline):
+            _, group, _, _, item = heapq.heappop(self._heap)
+            if isinstance(item, _Tie):
+                self._rank(item, group, deadline)
+                continue
+            node = item
+            if _below_failed(node) or not self._settle(node, deadline, group):
                 continue
             if node.depth == len(self.window.tasks):
                 node.status = NodeStatus.LEAF
@@ -155,18 +165,39 @@ class AssignmentTree:
         return out
 
     def _expand(self, node: Node, deadline: float) -> None:
+        """Generate the children; agent sets of one task with as many DOF (left and right,
+        left+base and right+base) go in as one tie, ranked when the search reaches it."""
         node.status = NodeStatus.EXPANDED
         self.stats.expanded += 1
         for name in self._ready(node):
+            ties: dict[int, list[Node]] = {}
             for agent_set in self.robot.agent_sets:
                 if name in self.restrict and agent_set.name != self.restrict[name]:
                     continue
                 child = self._child(node, name, agent_set)
                 if child.status is NodeStatus.OPEN:
-                    heapq.heappush(self._heap, (-child.depth, self._seq, child))
-                    self._seq += 1
+                    ties.setdefault(agent_set.dof, []).append(child)
                 if time.perf_counter() > deadline:
-                    return
+                    break
+            for members in ties.values():
+                group = self._seq
+                item: Node | _Tie = members[0] if len(members) == 1 or self.spatial is None else _Tie(members)
+                self._push(item, node.depth + 1, group)
+            if time.perf_counter() > deadline:
+                return
+
+    def _push(self, item: Node | _Tie, depth: int, group: int, cost: float = 0.0) -> None:
+        """Queue a node (or a tie): deepest first, then in generation order, then by travel time."""
+        heapq.heappush(self._heap, (-depth, group, cost, self._seq, item))
+        self._seq += 1
+
+    def _rank(self, tie: _Tie, group: int, deadline: float) -> None:
+        """Check every node of a tie and queue those that pass, quickest to reach first:
+        where the DOF order leaves a choice, the key frames the robot reaches soonest go first."""
+        for node in tie.members:
+            if _below_failed(node) or not self._settle(node, deadline, group):
+                continue
+            self._push(node, node.depth, group, node.travel_s or 0.0)
 
     def _child(self, parent: Node, name: str, agent_set: AgentSet) -> Node:
         task = self.problem.network.task(name)
@@ -181,7 +212,7 @@ class AssignmentTree:
             self._admit(child, symbolic_keyframes(self.problem, task, agent_set, parent.state))
         return child
 
-    def _settle(self, node: Node, deadline: float) -> bool:
+    def _settle(self, node: Node, deadline: float, group: int) -> bool:
         """Run a reached node's spatial check, if it has not run; False when it prunes
         (or the deadline cut it short: the node is then left unsettled, and the search ends).
 
@@ -201,8 +232,7 @@ class AssignmentTree:
                 raise
             outcome = None
         if outcome is not None and outcome.timed_out:
-            heapq.heappush(self._heap, (-node.depth, self._seq, node))  # reached again if the search goes on
-            self._seq += 1
+            self._push(node, node.depth, group)  # reached again if the search goes on
             return False
         if outcome is not None and outcome.keyframes is None:
             self._prune(node, outcome.reason)
@@ -236,6 +266,15 @@ class AssignmentTree:
             self._prune(node, done)
             return
         node.keyframes, node.state = done
+        node.travel_s = keyframe_time(self.robot, np.vstack(done[0].configurations()))
+
+
+@dataclass(frozen=True, eq=False)
+class _Tie:
+    """Sibling nodes of one task whose agent sets have as many DOF: the order between
+    them is the robot's travel time to their key frames, known once they are checked."""
+
+    members: list[Node]
 
 
 def found_when_checked(reason: PruneReason, check: str) -> PruneReason:

@@ -22,6 +22,7 @@ from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.capability.inverse import inverse_map
 from bmmplan.robot.robot import Robot
 from bmmplan.robot.seeds import RandomSeeds
+from bmmplan.robot.travel import travel_times
 
 if TYPE_CHECKING:
     from bmmplan.robot.capability.map import CapabilityMap
@@ -86,6 +87,11 @@ def _query_at_bases(
 class MapSeeds:
     """Seeds whose base comes from inverse capability maps and whose arms come from closed-form IK.
 
+    Of the best base candidates by reach, twice as many as asked for, the half
+    quickest to reach from the start is kept, quickest first
+    (:func:`~bmmplan.robot.travel.travel_time`); each arm takes its closed-form
+    solution quickest to reach.
+
     For agent sets without the base, or targets without a map, it falls back to
     :class:`RandomSeeds`.
     """
@@ -116,7 +122,11 @@ class MapSeeds:
         if not agents.has_base or not any(arm in self.arm_maps for arm in targets):
             return out
         robot = self.robot
-        out[:, list(robot.indices(Agent.BASE))] = base_candidates(robot, self.arm_maps, targets, rng, n)
+        base = list(robot.indices(Agent.BASE))
+        # of the 2n best candidates by reach, the n quickest to reach, quickest first
+        pool = np.tile(np.asarray(q_start, dtype=float), (2 * n, 1))
+        pool[:, base] = base_candidates(robot, self.arm_maps, targets, rng, 2 * n)
+        out[:, base] = pool[np.argsort(travel_times(robot, q_start, pool), kind="stable")[:n]][:, base]
         for k in range(n):
             for arm, target in targets.items():
                 if arm not in agents:
@@ -124,8 +134,7 @@ class MapSeeds:
                 if arm in self.arm_ik:
                     sols = self.arm_ik[arm].solve_all(out[k], target)
                     if len(sols):
-                        here = robot.take(q_start, arm)
-                        out[k] = robot.put(
-                            out[k], arm, sols[int(np.argmin(np.linalg.norm(sols - here, axis=1)))]
-                        )
+                        cands = np.tile(out[k], (len(sols), 1))
+                        cands[:, list(robot.indices(arm))] = sols
+                        out[k] = cands[int(np.argmin(travel_times(robot, q_start, cands)))]
         return out

@@ -36,6 +36,7 @@ from bmmplan.robot.ik_numeric import (
 )
 from bmmplan.robot.robot import Robot
 from bmmplan.robot.seeds import RandomSeeds, SeedSource
+from bmmplan.robot.travel import travel_times
 
 if TYPE_CHECKING:
     from bmmplan.robot.agents import AgentSet
@@ -237,7 +238,8 @@ class ArmIK:
         return self.solve_in_mount(self.to_mount(q, target))
 
     def solve(self, q: FloatArray, target: pin.SE3, checker: CollisionChecker | None = None) -> IKResult:
-        """The solution nearest to ``q``'s arm joints (collision-free when a checker is given).
+        """The solution quickest to reach from ``q`` (collision-free when a checker is given):
+        least :func:`~bmmplan.robot.travel.travel_time`, the nearest in joint space on a tie.
 
         Args:
             q: current full configuration, shape (nq,); only the arm's joints change.
@@ -256,8 +258,11 @@ class ArmIK:
                 q0, self.robot.agent_set(frozenset({self.arm})), {self.arm: target}, checker
             )
         sols = self.solve_all(q0, target)
-        order = np.argsort(np.linalg.norm(sols - q0[self._idx], axis=1))
-        candidates = [self.robot.put(q0, self.arm, sols[k]) for k in order]
+        full = np.tile(q0, (len(sols), 1))
+        full[:, self._idx] = sols
+        # quickest to reach first (the slowest joint's least time), nearest in joint space on a tie
+        order = np.lexsort((np.linalg.norm(sols - q0[self._idx], axis=1), travel_times(self.robot, q0, full)))
+        candidates = [full[k] for k in order]
         status, chosen = IKStatus.UNREACHABLE, q0
         for cand in candidates:
             if checker is None or checker.is_valid(cand):

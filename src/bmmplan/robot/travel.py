@@ -36,6 +36,7 @@ __all__ = [
     "rest_to_moving",
     "rest_to_rest",
     "travel_time",
+    "travel_times",
     "turning_joints",
 ]
 
@@ -82,6 +83,16 @@ def travel_time(robot: Robot, q_from: FloatArray, q_to: FloatArray) -> float:
     rest-to-rest time (every joint may move at once, each under its own limits)."""
     d = displacement(robot, q_from, q_to)
     return float(np.max(rest_to_rest(d, robot.velocity_limit, robot.acceleration_limit), initial=0.0))
+
+
+def travel_times(robot: Robot, q_from: FloatArray, candidates: FloatArray) -> FloatArray:
+    """:func:`travel_time` from ``q_from`` (nq,) to each of ``candidates`` (k, nq), shape (k,) [s]."""
+    cands = np.atleast_2d(np.asarray(candidates, dtype=float))
+    d = cands - np.asarray(q_from, dtype=float)[None, :]
+    turning = _turning(robot)
+    d[:, turning] = (d[:, turning] + math.pi) % _TURN - math.pi
+    times = rest_to_rest(d, robot.velocity_limit[None, :], robot.acceleration_limit[None, :])
+    return np.asarray(np.max(times, axis=1, initial=0.0), dtype=float)
 
 
 def keyframe_time(robot: Robot, configurations: FloatArray) -> float:

@@ -117,3 +117,12 @@ class KeyFrames:
     def q_end(self) -> FloatArray:
         """The configuration when the task is over: after the retreats, shape (nq,)."""
         return self.retreats[-1].end if self.retreats else self.q_post
+
+    def configurations(self) -> tuple[FloatArray, ...]:
+        """The key frames in the order the robot passes them: start, pre-grasp, grasp, lift,
+        via, above the place, post, after the retreats (those the task has)."""
+        lift = self.lift.end if self.lift is not None else None
+        place = self.place.start if self.place is not None else None
+        retreat = self.retreats[-1].end if self.retreats else None
+        seq = (self.q_start, self.q_pregrasp, self.q_pre, lift, self.q_via, place, self.q_post, retreat)
+        return tuple(q for q in seq if q is not None)

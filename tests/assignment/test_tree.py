@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from bmmplan.assignment.node import NodeStatus, Rule
+from bmmplan.assignment.node import Node, NodeStatus, Rule
 from bmmplan.assignment.tree import AssignmentTree, BranchStatus
 from bmmplan.problem.model import Problem
 from bmmplan.problem.windows import temporal_windows
@@ -116,20 +116,50 @@ def test_keyframes_reach_the_grasps(board: Problem, robot: Robot, parts: Compone
 def test_spatial_checks_wait_until_the_search_reaches_a_node(
     board: Problem, robot: Robot, parts: Components
 ) -> None:
-    """Up to the first branch, only the nodes on the way and the siblings before them were checked."""
+    """Up to the first branch, only the nodes on the way, the siblings before them and their ties
+    (the same task with as many DOF) were checked."""
     w1 = temporal_windows(board.network)[0]
     tree = AssignmentTree(board, robot, w1, parts.start, parts.spatial)
     res = tree.next_branch()
     assert res.status is BranchStatus.FOUND and res.leaf is not None
-    on_branch = set(map(id, res.leaf.branch()))
+    branch = res.leaf.branch()
+    on_branch = set(map(id, branch))
     for node in tree.nodes[1:]:
-        assert node.parent is not None
+        assert node.parent is not None and node.agent_set is not None
         later = node.parent.children.index(node) > max(
             (i for i, c in enumerate(node.parent.children) if id(c) in on_branch), default=-1
         )
-        if later and node.status is NodeStatus.OPEN:
+        tie = any(_tied(node, b) for b in branch)
+        if later and not tie and node.status is NodeStatus.OPEN:
             assert node.keyframes is None  # not reached: its check has not run
     unchecked = [n for n in tree.nodes if n.status is NodeStatus.OPEN and n.keyframes is None]
     assert unchecked, "siblings after the first feasible child wait unchecked"
     for node in res.leaf.branch():
         assert node.keyframes is not None
+
+
+def _tied(a: Node, b: Node) -> bool:
+    """Siblings for one task whose agent sets have as many DOF: the DOF order leaves a choice."""
+    assert a.agent_set is not None and b.agent_set is not None
+    return a is not b and a.parent is b.parent and a.task == b.task and a.agent_set.dof == b.agent_set.dof
+
+
+def test_where_the_dof_order_leaves_a_choice_the_quicker_key_frames_go_first(
+    board: Problem, robot: Robot, parts: Components
+) -> None:
+    """Of two checked siblings with as many DOF, the one a branch takes first is no slower to reach
+    (its key frames' travel time from where the robot stands), and each checked node has that time."""
+    w1 = temporal_windows(board.network)[0]
+    tree = AssignmentTree(board, robot, w1, parts.start, parts.spatial)
+    compared = 0
+    for _ in range(3):
+        res = tree.next_branch()
+        if res.status is not BranchStatus.FOUND or res.leaf is None:
+            break
+        for node in res.leaf.branch():
+            assert node.travel_s is not None and node.travel_s > 0
+            for other in node.parent.children if node.parent is not None else []:
+                if _tied(node, other) and other.keyframes is not None and other.status is NodeStatus.OPEN:
+                    assert other.travel_s is not None and node.travel_s <= other.travel_s
+                    compared += 1
+    assert compared, "attach_board's first window has a left/right choice with both sides feasible"

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 from bmmplan.assignment.node import Node, NodeStatus, Rule
 from bmmplan.assignment.tree import AssignmentTree, BranchStatus
-from bmmplan.problem.model import Problem
+from bmmplan.problem.model import Problem, TaskSpec
 from bmmplan.problem.windows import temporal_windows
+from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.robot import Robot
 from bmmplan.search_setup import Components
+from bmmplan.world.keyframes import KeyFrames
+from bmmplan.world.state import WorldState
 
 SPATIAL = {Rule.CAPABILITY_MAP, Rule.IK, Rule.COLLISION, Rule.CONSTRAINED}
 
@@ -144,22 +149,50 @@ def _tied(a: Node, b: Node) -> bool:
     return a is not b and a.parent is b.parent and a.task == b.task and a.agent_set.dof == b.agent_set.dof
 
 
+class _ReachAnywhere:
+    """A spatial check that finds key frames for any arm: the arm's first joint turned by
+    ``turns[arm]`` [rad], everything else where it is."""
+
+    def __init__(self, problem: Problem, robot: Robot, turns: dict[Agent, float]) -> None:
+        self.problem, self.robot, self.turns = problem, robot, turns
+        self.checked: list[str] = []
+
+    def check(
+        self, task: TaskSpec, agent_set: AgentSet, state: WorldState, deadline: float
+    ) -> SimpleNamespace:
+        assert state.q is not None
+        self.checked.append(agent_set.name)
+        arm = agent_set.arms[0]
+        q = state.q.copy()
+        q[self.robot.indices(arm)[0]] += self.turns[arm]
+        grasp = self.problem.object(task.object).grasps_for(arm)[0]
+        pose = state.pose(task.object)
+        kf = KeyFrames(state.q, q, q, ((arm, grasp),), (arm,), pose, task.post[0])
+        return SimpleNamespace(timed_out=False, keyframes=kf, reason=None)
+
+    def let_go(
+        self, task: TaskSpec, state: WorldState, kf: KeyFrames, after: WorldState
+    ) -> tuple[KeyFrames, WorldState]:
+        return kf, after
+
+
 def test_where_the_dof_order_leaves_a_choice_the_quicker_key_frames_go_first(
     board: Problem, robot: Robot, parts: Components
 ) -> None:
-    """Of two checked siblings with as many DOF, the one a branch takes first is no slower to reach
-    (its key frames' travel time from where the robot stands), and each checked node has that time."""
+    """Between the arms alone for one task, both are checked and the one whose key frames the robot
+    reaches sooner comes first (here the right arm, 0.2 rad away against the left's 1.5 rad); the
+    DOF order still comes before it: nothing with the base is checked on the way."""
     w1 = temporal_windows(board.network)[0]
-    tree = AssignmentTree(board, robot, w1, parts.start, parts.spatial)
-    compared = 0
-    for _ in range(3):
+    for turns, first in (
+        ({Agent.LEFT: 1.5, Agent.RIGHT: 0.2}, "right"),
+        ({Agent.LEFT: 0.2, Agent.RIGHT: 1.5}, "left"),
+    ):
+        stub = _ReachAnywhere(board, robot, turns)
+        tree = AssignmentTree(board, robot, w1, parts.start, stub)  # type: ignore[arg-type]
         res = tree.next_branch()
-        if res.status is not BranchStatus.FOUND or res.leaf is None:
-            break
-        for node in res.leaf.branch():
-            assert node.travel_s is not None and node.travel_s > 0
-            for other in node.parent.children if node.parent is not None else []:
-                if _tied(node, other) and other.keyframes is not None and other.status is NodeStatus.OPEN:
-                    assert other.travel_s is not None and node.travel_s <= other.travel_s
-                    compared += 1
-    assert compared, "attach_board's first window has a left/right choice with both sides feasible"
+        assert res.status is BranchStatus.FOUND and res.leaf is not None
+        top = res.leaf.branch()[0]
+        assert top.agent_set is not None and top.agent_set.name == first
+        other = next(n for n in tree.nodes[1:] if _tied(n, top))
+        assert top.travel_s is not None and other.travel_s is not None and top.travel_s < other.travel_s
+        assert stub.checked[:2] == ["left", "right"] and not any("base" in name for name in stub.checked)

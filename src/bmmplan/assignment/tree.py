@@ -5,11 +5,16 @@ times the six agent sets in the fixed DOF order, so lower-DOF assignments are
 tried first (the branch-guiding heuristic). Each child is pruned at birth by
 the task-constraint rules; its spatial check runs when the search first reaches
 it, so siblings after the first feasible one cost nothing unless the search
-backs up to them. Where the DOF order leaves a choice (``left`` or ``right``,
-``left+base`` or ``right+base`` for one task), both are checked when the
-search reaches them and the one whose key frames the robot reaches sooner
-(:func:`~bmmplan.robot.travel.keyframe_time` from where it stands, kept as the
-node's ``travel_s``) goes first. A pruned node keeps its reason. Without task
+backs up to them. Where the DOF order leaves a choice between the arms alone
+(``left`` or ``right`` for one task), both are checked when the search
+reaches them (closed-form IK: cheap) and the one whose key frames the robot
+reaches sooner (:func:`~bmmplan.robot.travel.keyframe_time` from where it
+stands, kept as every checked node's ``travel_s``) goes first. Between
+``left+base`` and ``right+base`` the order stays: checking both costs two
+numerical IK solves (on rod_from_box 2-3x the CPU time to the first plan, for
+no faster plan), and the base placement within each check already prefers
+the quick ones (:class:`~bmmplan.robot.base_placement.MapSeeds`). A pruned
+node keeps its reason. Without task
 rules (an ablation) a node that breaks one is kept at birth and pruned after
 its spatial check instead; a node whose motion failed is never returned again,
 nor is anything below it.
@@ -165,8 +170,8 @@ class AssignmentTree:
         return out
 
     def _expand(self, node: Node, deadline: float) -> None:
-        """Generate the children; agent sets of one task with as many DOF (left and right,
-        left+base and right+base) go in as one tie, ranked when the search reaches it."""
+        """Generate the children; the two arms alone for one task (``left`` and ``right``, as
+        many DOF) go in as one tie, ranked when the search reaches it."""
         node.status = NodeStatus.EXPANDED
         self.stats.expanded += 1
         for name in self._ready(node):
@@ -181,8 +186,11 @@ class AssignmentTree:
                     break
             for members in ties.values():
                 group = self._seq
-                item: Node | _Tie = members[0] if len(members) == 1 or self.spatial is None else _Tie(members)
-                self._push(item, node.depth + 1, group)
+                if len(members) == 1 or self.spatial is None or _with_base(members[0]):
+                    for child in members:
+                        self._push(child, node.depth + 1, group)
+                else:
+                    self._push(_Tie(members), node.depth + 1, group)
             if time.perf_counter() > deadline:
                 return
 
@@ -269,10 +277,14 @@ class AssignmentTree:
         node.travel_s = keyframe_time(self.robot, np.vstack(done[0].configurations()))
 
 
+def _with_base(node: Node) -> bool:
+    return node.agent_set is not None and node.agent_set.has_base
+
+
 @dataclass(frozen=True, eq=False)
 class _Tie:
-    """Sibling nodes of one task whose agent sets have as many DOF: the order between
-    them is the robot's travel time to their key frames, known once they are checked."""
+    """Sibling nodes of one task, each arm alone: the order between them is the robot's
+    travel time to their key frames, known once they are checked."""
 
     members: list[Node]
 

@@ -31,6 +31,8 @@ def main(argv: list[str] | None = None) -> int:
             print("  " + line)
         return 1
     print(f"{problem.name}: plan of {result.plan.cost:.1f} s found in {result.first_plan_s:.1f} s")
+    if result.bound is not None:  # no plan with these key frames can be faster
+        print(f"  lower bound {result.bound.value:.1f} s ({result.bound.ratio(result.plan.cost):.2f}x)")
     for record in result.plan.schedule:
         print(f"  {record.task:14s} {record.agents:16s} {record.start:6.1f} - {record.end:6.1f} s")
     data = bmmplan.solution_dict(result, problem, robot, "full", args.seed)

@@ -7,6 +7,7 @@ import logging
 from bmmplan.api import solve
 from bmmplan.errors import BmmplanError, InfeasibleError, ProblemError, RobotError
 from bmmplan.geometry import Pose, parse_pose
+from bmmplan.motion.bound import PlanBound, lower_bound
 from bmmplan.plan import Plan, TaskRecord
 from bmmplan.problem import Problem, Window, load_problem, temporal_windows
 from bmmplan.robot.agents import AGENT_SET_ORDER, Agent, AgentSet
@@ -38,6 +39,7 @@ __all__ = [
     "Mode",
     "Obstacle",
     "Plan",
+    "PlanBound",
     "Pose",
     "Problem",
     "ProblemError",
@@ -51,6 +53,7 @@ __all__ = [
     "TaskRecord",
     "Window",
     "load_problem",
+    "lower_bound",
     "parse_pose",
     "scenario_names",
     "scenario_path",

@@ -27,6 +27,8 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
+
 from bmmplan.assignment.heuristics import task_rule
 from bmmplan.assignment.node import Node, PruneReason, Rule
 from bmmplan.assignment.tree import AssignmentTree, BranchStatus, found_when_checked
@@ -374,7 +376,9 @@ class TwoLayerSearch:
         """One window's motion: from the cache (with caching), or planned."""
         parts = self.parts
         caching = parts.techniques.caching
+        # the nodes' key frames too: a search again with fresh samples gives the same labels other ones
         key = b"%d|" % j + "|".join(nd.label for nd in nodes).encode() + b"|" + state.signature()
+        key += b"".join(_keyframes_signature(nd) for nd in nodes)
         wp = self._window_cache.get(key) if caching else None
         if wp is not None:
             parts.motion.stats.cache_hits += 1
@@ -403,6 +407,15 @@ class TwoLayerSearch:
         why = found_when_checked(reason, "its motion was planned")
         segments, end = (wp.segments, wp.end_state) if wp is not None else ((), state)
         return WindowPlan(segments, end, MotionFailure(FailureKind.RULE, str(nodes[k].task), str(why)))
+
+
+def _keyframes_signature(node: Node) -> bytes:
+    """The node's key frames as bytes (to 1e-9), and the world after it."""
+    kf = node.keyframes
+    frames = (
+        b"" if kf is None or kf.q_start is None else np.round(np.vstack(kf.configurations()), 9).tobytes()
+    )
+    return b"|" + frames + b"|" + node.state.signature()
 
 
 def _first_broken(problem: Problem, nodes: tuple[Node, ...]) -> tuple[int, PruneReason] | None:

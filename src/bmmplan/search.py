@@ -76,6 +76,7 @@ class _Loop:
         plans: complete plans found.
         tried_after_first: complete assignments whose motion was planned after the first plan.
         improve_until: ``time.perf_counter()`` value at which the improvement stops.
+        best_trees: the trees the best plan's branches came from.
         status: how the search ends, when it does.
     """
 
@@ -95,6 +96,7 @@ class _Loop:
     plans: int = 0
     tried_after_first: int = 0
     improve_until: float = math.inf
+    best_trees: tuple[AssignmentTree, ...] = ()
     status: SearchStatus = SearchStatus.INFEASIBLE
 
     @staticmethod
@@ -214,7 +216,6 @@ class TwoLayerSearch:
 
     def _try_assignment(self, loop: _Loop) -> bool:
         """Plan a complete assignment's motion; False when the search ends."""
-        n = len(self.windows)
         if loop.first is not None:
             loop.tried_after_first += 1
         outcome = self._plan_motion(loop.leaves, self._deadline(loop))
@@ -223,7 +224,7 @@ class TwoLayerSearch:
             loop.status = SearchStatus.SOLVED
             if self._no_improvement() or self._improved_enough(loop, time.perf_counter()):
                 return False
-            self._improve(loop, n)
+            self._improve(loop)
             return True
         if time.perf_counter() > self._deadline(loop):
             loop.status = SearchStatus.SOLVED if loop.best else SearchStatus.TIMEOUT
@@ -242,6 +243,7 @@ class TwoLayerSearch:
             loop.improve_until = loop.t0 + loop.first_time + seconds
         if loop.best is None or plan.cost < loop.best.cost:
             loop.best, loop.best_bound = plan, self._bound(plan)
+            loop.best_trees = tuple(t for t in loop.trees if t is not None)
         if loop.first is None:
             loop.first, loop.first_bound = plan, loop.best_bound
         best = loop.best_bound.value if loop.best_bound is not None else 0.0
@@ -257,7 +259,7 @@ class TwoLayerSearch:
             )
         )
 
-    def _improve(self, loop: _Loop, n: int) -> None:
+    def _improve(self, loop: _Loop) -> None:
         """After a plan, look for a faster one, two ways in turn: after an odd-numbered plan,
         search again from the first window with fresh samples (new IK seeds and base
         placements, so other key frames; the caches keep what is the same); after an
@@ -269,8 +271,8 @@ class TwoLayerSearch:
             loop.round_start = len(self.parts.trees_built)
             loop.clear_from(0)
             loop.window = 0
-            return
-        self._prune(loop, _MotionFailure(n - 1, None, "explored (a plan was found)"))
+        # else: the last window's tree goes on from where it is (its leaf is returned once;
+        # it stays a leaf, so that the trees show the plan's branch)
 
     def _bound(self, plan: Plan) -> PlanBound:
         return lower_bound(self.robot, self.problem.network, plan.segments, plan.trajectory.positions[0])
@@ -317,7 +319,7 @@ class TwoLayerSearch:
             loop.first_time,
             elapsed,
             {**collect_stats(parts, elapsed), "restarts": self.restarts},
-            tuple(t for t in loop.trees if t is not None),
+            loop.best_trees if loop.best is not None else tuple(t for t in loop.trees if t is not None),
             tuple(self.windows),
             report,
             loop.first_cpu,

@@ -81,7 +81,8 @@ class SearchResult:
         first_plan_s: when the first plan was found, from the start [s].
         elapsed_s: the search's wall time [s].
         stats: counts and times by phase (see :func:`collect_stats`).
-        trees: each window's assignment tree as the search left it.
+        trees: each window's assignment tree as the search left it (with a plan: the trees its
+            branches came from, which a search again with fresh samples replaces).
         windows: the temporal windows.
         report: for a failed search, why.
         first_plan_cpu_s: the process's CPU time spent by then [s] (a measure

@@ -13,19 +13,27 @@ has changed. With caching, every earlier window keeps its motion; without it
 (an ablation, see :class:`~bmmplan.search_setup.Techniques`), the next complete
 assignment's motion is planned from scratch. The oracle mode plans one given
 assignment.
+
+After the first plan the search goes on for ``SearchSettings.improve_time``
+(or ``improve_assignments``) and keeps the plan of least execution time, each
+with its lower bound (:mod:`bmmplan.motion.bound`); see :meth:`TwoLayerSearch._improve`.
 """
 
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+
+import numpy as np
 
 from bmmplan.assignment.heuristics import task_rule
 from bmmplan.assignment.node import Node, PruneReason, Rule
 from bmmplan.assignment.tree import AssignmentTree, BranchStatus, found_when_checked
 from bmmplan.errors import BmmplanError
+from bmmplan.motion.bound import PlanBound, lower_bound
 from bmmplan.motion.segments import FailureKind, MotionFailure
 from bmmplan.motion.window import WindowPlan
 from bmmplan.parallel import compact
@@ -40,7 +48,7 @@ from bmmplan.search_result import (
     collect_stats,
     infeasibility_report,
 )
-from bmmplan.search_setup import Components, Mode, SearchSettings, build_components
+from bmmplan.search_setup import Components, Mode, SearchSettings, auto_improve_time, build_components
 from bmmplan.world.state import WorldState
 
 logger = logging.getLogger(__name__)
@@ -61,9 +69,15 @@ class _Loop:
         window: the window being assigned (0-based).
         round_start: index in ``Components.trees_built`` of this round's first tree.
         best: the plan of least execution time so far.
+        best_bound: its lower bound.
+        first: the first plan found.
+        first_bound: its lower bound.
         first_time: when the first plan was found [s from the start].
         first_cpu: the CPU time the search had spent then [s].
         plans: complete plans found.
+        tried_after_first: complete assignments whose motion was planned after the first plan.
+        improve_until: ``time.perf_counter()`` value at which the improvement stops.
+        best_trees: the trees the best plan's branches came from.
         status: how the search ends, when it does.
     """
 
@@ -75,9 +89,15 @@ class _Loop:
     window: int = 0
     round_start: int = 0
     best: Plan | None = None
+    best_bound: PlanBound | None = None
+    first: Plan | None = None
+    first_bound: PlanBound | None = None
     first_time: float | None = None
     first_cpu: float | None = None
     plans: int = 0
+    tried_after_first: int = 0
+    improve_until: float = math.inf
+    best_trees: tuple[AssignmentTree, ...] = ()
     status: SearchStatus = SearchStatus.INFEASIBLE
 
     @staticmethod
@@ -140,10 +160,10 @@ class TwoLayerSearch:
         if now > loop.deadline:
             loop.status = SearchStatus.TIMEOUT
             return False
-        if loop.first_time is not None and now - loop.t0 > loop.first_time + self.settings.improve_time:
+        if loop.first is not None and self._improved_enough(loop, now):
             return False
         i = loop.window
-        res = self._tree(loop).next_branch(loop.deadline)
+        res = self._tree(loop).next_branch(self._deadline(loop))
         if res.status is BranchStatus.TIMEOUT:
             loop.status = SearchStatus.TIMEOUT
             return False
@@ -197,28 +217,83 @@ class TwoLayerSearch:
 
     def _try_assignment(self, loop: _Loop) -> bool:
         """Plan a complete assignment's motion; False when the search ends."""
-        n = len(self.windows)
-        outcome = self._plan_motion(loop.leaves, loop.deadline)
+        if loop.first is not None:
+            loop.tried_after_first += 1
+        outcome = self._plan_motion(loop.leaves, self._deadline(loop))
         if isinstance(outcome, Plan):
-            loop.plans += 1
-            if loop.best is None or outcome.cost < loop.best.cost:
-                loop.best = outcome
-            if loop.first_time is None:
-                loop.first_time = time.perf_counter() - loop.t0
-                loop.first_cpu = time.process_time() - loop.cpu0
-            self.progress(
-                ProgressEvent("plan", n - 1, self.parts.branches(), self._planner_calls(), outcome.cost)
-            )
+            self._found(loop, outcome)
             loop.status = SearchStatus.SOLVED
-            if self.settings.improve_time <= 0 or self.settings.mode is Mode.ORACLE:
+            if self._no_improvement() or self._improved_enough(loop, time.perf_counter()):
                 return False
-            self._prune(loop, _MotionFailure(n - 1, None, "explored (a plan was found)"))
+            self._improve(loop)
             return True
-        if time.perf_counter() > loop.deadline:
+        if time.perf_counter() > self._deadline(loop):
             loop.status = SearchStatus.SOLVED if loop.best else SearchStatus.TIMEOUT
             return False
         self._prune(loop, outcome)
         return True
+
+    def _found(self, loop: _Loop, plan: Plan) -> None:
+        """Keep a complete plan: the first one, and the best so far, each with its lower bound."""
+        loop.plans += 1
+        if loop.first is None:
+            loop.first_time = time.perf_counter() - loop.t0
+            loop.first_cpu = time.process_time() - loop.cpu0
+            budget = self.settings.improve_time
+            seconds = auto_improve_time(loop.first_time) if budget is None else budget
+            loop.improve_until = loop.t0 + loop.first_time + seconds
+        if loop.best is None or plan.cost < loop.best.cost:
+            loop.best, loop.best_bound = plan, self._bound(plan)
+            loop.best_trees = tuple(t for t in loop.trees if t is not None)
+        if loop.first is None:
+            loop.first, loop.first_bound = plan, loop.best_bound
+        best = loop.best_bound.value if loop.best_bound is not None else 0.0
+        self.progress(
+            ProgressEvent(
+                "plan",
+                len(self.windows) - 1,
+                self.parts.branches(),
+                self._planner_calls(),
+                plan.cost,
+                loop.best.cost,
+                best,
+            )
+        )
+
+    def _improve(self, loop: _Loop) -> None:
+        """After a plan, look for a faster one, two ways in turn: after an odd-numbered plan,
+        search again from the first window with fresh samples (new IK seeds and base
+        placements, so other key frames; the caches keep what is the same); after an
+        even-numbered one, go on depth first with the next branch of the last window
+        (other assignments). On box_assembly, seed 0, four more assignments brought the
+        first plan's 62.4 s to 32.1 s by fresh samples alone and left it at 62.4 s depth
+        first; on attach_board and long_part the two did about as well."""
+        if loop.plans % 2 == 1:
+            loop.round_start = len(self.parts.trees_built)
+            loop.clear_from(0)
+            loop.window = 0
+        # else: the last window's tree goes on from where it is (its leaf is returned once;
+        # it stays a leaf, so that the trees show the plan's branch)
+
+    def _bound(self, plan: Plan) -> PlanBound:
+        return lower_bound(self.robot, self.problem.network, plan.segments, plan.trajectory.positions[0])
+
+    def _no_improvement(self) -> bool:
+        """True when the settings ask for the first plan only."""
+        s = self.settings
+        return s.mode is Mode.ORACLE or (s.improve_assignments <= 0 and s.improve_time == 0)
+
+    def _improved_enough(self, loop: _Loop, now: float) -> bool:
+        """True when the improvement budget after the first plan is spent."""
+        if self.settings.improve_assignments > 0:
+            return loop.tried_after_first >= self.settings.improve_assignments
+        return now > loop.improve_until
+
+    def _deadline(self, loop: _Loop) -> float:
+        """When the current step must stop: the time limit, or sooner the end of a timed improvement."""
+        if loop.first is None or self.settings.improve_assignments > 0:
+            return loop.deadline
+        return min(loop.deadline, loop.improve_until)
 
     def _prune(self, loop: _Loop, failure: _MotionFailure) -> None:
         """Prune the node whose motion failed (the branch's leaf when no task is named); go back to its window."""
@@ -245,11 +320,15 @@ class TwoLayerSearch:
             loop.first_time,
             elapsed,
             {**collect_stats(parts, elapsed), "restarts": self.restarts},
-            tuple(t for t in loop.trees if t is not None),
+            loop.best_trees if loop.best is not None else tuple(t for t in loop.trees if t is not None),
             tuple(self.windows),
             report,
             loop.first_cpu,
             time.process_time() - loop.cpu0,
+            loop.best_bound,
+            loop.first,
+            loop.first_bound,
+            loop.tried_after_first,
         )
 
     def _restart(self, round_start: int) -> bool:
@@ -303,7 +382,9 @@ class TwoLayerSearch:
         """One window's motion: from the cache (with caching), or planned."""
         parts = self.parts
         caching = parts.techniques.caching
+        # the nodes' key frames too: a search again with fresh samples gives the same labels other ones
         key = b"%d|" % j + "|".join(nd.label for nd in nodes).encode() + b"|" + state.signature()
+        key += b"".join(_keyframes_signature(nd) for nd in nodes)
         wp = self._window_cache.get(key) if caching else None
         if wp is not None:
             parts.motion.stats.cache_hits += 1
@@ -332,6 +413,15 @@ class TwoLayerSearch:
         why = found_when_checked(reason, "its motion was planned")
         segments, end = (wp.segments, wp.end_state) if wp is not None else ((), state)
         return WindowPlan(segments, end, MotionFailure(FailureKind.RULE, str(nodes[k].task), str(why)))
+
+
+def _keyframes_signature(node: Node) -> bytes:
+    """The node's key frames as bytes (to 1e-9), and the world after it."""
+    kf = node.keyframes
+    frames = (
+        b"" if kf is None or kf.q_start is None else np.round(np.vstack(kf.configurations()), 9).tobytes()
+    )
+    return b"|" + frames + b"|" + node.state.signature()
 
 
 def _first_broken(problem: Problem, nodes: tuple[Node, ...]) -> tuple[int, PruneReason] | None:

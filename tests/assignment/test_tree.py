@@ -171,7 +171,7 @@ class _ReachAnywhere:
         return SimpleNamespace(timed_out=False, keyframes=kf, reason=None)
 
     def let_go(
-        self, task: TaskSpec, state: WorldState, kf: KeyFrames, after: WorldState
+        self, task: TaskSpec, state: WorldState, kf: KeyFrames, after: WorldState, deadline: float = 0.0
     ) -> tuple[KeyFrames, WorldState]:
         return kf, after
 

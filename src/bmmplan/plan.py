@@ -75,7 +75,11 @@ class Plan:
 
     @staticmethod
     def build(
-        problem: Problem, branches: list[tuple[Node, ...]], windows: list[WindowPlan], q_start: FloatArray
+        problem: Problem,
+        branches: list[tuple[Node, ...]],
+        windows: list[WindowPlan],
+        q_start: FloatArray,
+        turns: np.ndarray | None = None,
     ) -> Plan:
         """Lay the windows' segments end to end and derive the schedule.
 
@@ -84,6 +88,10 @@ class Plan:
             branches: each window's branch, in window order.
             windows: each window's motion, in window order.
             q_start: the robot's start configuration, shape (nq,).
+            turns: which joints turn without stop, shape (nq,) bools: a segment
+                that starts whole turns from where the previous one ended (a motion
+                planned the shortest way round ends at an equivalent of its goal)
+                is shifted by those turns, so that the trajectory is continuous.
         """
         placed: list[TimedSegment] = []
         t = 0.0
@@ -91,7 +99,8 @@ class Plan:
             for seg in wp.segments:
                 placed.append(TimedSegment(seg, t, w))
                 t += seg.trajectory.duration
-        trajectory = _join([p.segment.trajectory for p in placed]) if placed else hold(q_start, 0.0)
+        parts = [p.segment.trajectory for p in placed]
+        trajectory = _join(parts, turns) if placed else hold(q_start, 0.0)
         records: dict[str, TaskRecord] = {}
         for w, nodes in enumerate(branches):
             for node in nodes:
@@ -111,8 +120,8 @@ class Plan:
         return Plan(tuple(order), tuple(placed), trajectory, windows[-1].end_state)
 
 
-def _join(parts: list[Trajectory]) -> Trajectory:
-    """Concatenate trajectories that meet at rest, in one pass."""
+def _join(parts: list[Trajectory], turns: np.ndarray | None) -> Trajectory:
+    """Concatenate trajectories that meet at rest (up to whole turns on ``turns``), in one pass."""
     times: list[FloatArray] = [parts[0].times]
     pos, vel, acc = [parts[0].positions], [parts[0].velocities], [parts[0].accelerations]
     t_end = float(parts[0].times[-1])
@@ -120,7 +129,11 @@ def _join(parts: list[Trajectory]) -> Trajectory:
         if part.times.shape[0] < 2:
             continue
         times.append(part.times[1:] - part.times[0] + t_end)
-        pos.append(part.positions[1:])
+        shift = np.zeros(part.positions.shape[1])
+        if turns is not None:
+            gap = part.positions[0] - pos[-1][-1]
+            shift = np.where(turns, -2.0 * np.pi * np.round(gap / (2.0 * np.pi)), 0.0)
+        pos.append(part.positions[1:] + shift)
         vel.append(part.velocities[1:])
         acc.append(part.accelerations[1:])
         t_end = float(times[-1][-1])

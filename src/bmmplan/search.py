@@ -291,7 +291,7 @@ class TwoLayerSearch:
             if time.perf_counter() > deadline:
                 return _MotionFailure(j, None, "the search's time limit was reached")
         assert parts.motion_start.q is not None
-        return Plan.build(self.problem, branches, plans, parts.motion_start.q)
+        return Plan.build(self.problem, branches, plans, parts.motion_start.q, self.robot.wrapping)
 
     def _window_motion(
         self, j: int, nodes: tuple[Node, ...], state: WorldState, deadline: float

@@ -350,3 +350,22 @@ def test_carry_with_the_wrong_arm_count(
     held["holders"] = ["left", "right"]
     found = check(data).by_check("agents")
     assert len(found) == 1 and found[0].details["task"] == "pick_part"
+
+
+def test_base_yaw_shifted_by_whole_turns_is_the_same_plan(
+    fresh: Callable[[], Data], check: Callable[..., ValidationReport]
+) -> None:
+    """The base's yaw turns without stop: a plan whose yaw is written whole turns off
+    (past pi, and wrapped back mid-plan) is still valid; half a turn off is a jump."""
+    data = fresh()
+    j = data["joint_names"].index("base_yaw")
+    rows = data["trajectory"]["positions"]
+    for i in range(sample_at(data, 3.0), len(rows)):
+        rows[i][j] += 2.0 * np.pi
+    for i in range(sample_at(data, 9.0), len(rows)):
+        rows[i][j] -= 4.0 * np.pi
+    assert check(data).valid, [str(v) for v in check(data).violations]
+    for i in range(sample_at(data, 6.0), len(rows)):
+        rows[i][j] += np.pi
+    found = check(data).by_check("jump")
+    assert found and found[0].details["joint"] == "base_yaw"

@@ -12,6 +12,7 @@ shares window 0 and every hold-and-drill window 1.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -95,20 +96,65 @@ def wall_problem(settings: WallSettings) -> Problem:
     return problem_from_dict(wall_network(settings), source=f"<wall_network {settings.tasks} tasks>")
 
 
+PoseAt = Callable[..., list[float]]
+"""Maps a pose given in a motif's frame, ``(x, y, z, (roll, pitch, yaw))``, to its world numbers."""
+
+
+def box_obstacle(
+    name: str, size: tuple[float, float, float], at: tuple[float, float, float], place: PoseAt | None = None
+) -> dict[str, Any]:
+    """A box obstacle in the file layout, centred at ``at`` (mapped by ``place`` when given)."""
+    pose = place(*at, (0.0, 0.0, 0.0)) if place is not None else [*at, 0.0, 0.0, 0.0]
+    return {"name": name, "shape": {"type": "box", "size": list(size)}, "pose": pose}
+
+
 def _box(name: str, size: tuple[float, float, float], at: tuple[float, float, float]) -> dict[str, Any]:
-    return {"name": name, "shape": {"type": "box", "size": list(size)}, "pose": [*at, 0.0, 0.0, 0.0]}
+    return box_obstacle(name, size, at)
 
 
 def _add_motif(raw: dict[str, Any], k: int, dx: float, shift: np.ndarray) -> None:
     """Motif ``k``: the attach_board network moved ``dx`` along x; ``shift``: (board y, drill y, hole x)."""
-    board_y, drill_y, hole_x = (float(v) for v in shift)
-    board, drill = f"board_{k}", f"drill_{k}"
+
+    def along(x: float, y: float, z: float, rpy: tuple[float, float, float]) -> list[float]:
+        return [x + 2.4 + dx, y, z, *rpy]
+
     raw["scene"]["obstacles"].append(_box(f"table_{k}", (0.8, 1.2, 0.75), (2.4 + dx, 0.0, 0.375)))
+    place_wall_motif(raw, str(k), along, shift=tuple(float(v) for v in shift))
+
+
+def place_wall_motif(
+    raw: dict[str, Any],
+    suffix: str,
+    place: PoseAt,
+    wall: str | None = None,
+    shift: tuple[float, ...] = (0.0, 0.0, 0.0),
+) -> list[str]:
+    """Add the attach_board network to ``raw``: its objects, tasks and relations, named
+    ``..._<suffix>``, in a frame whose origin is the table's centre on the floor (the
+    robot works from the table's -x side, the wall 2 m to its +y), mapped by ``place``.
+
+    Args:
+        raw: the problem data to extend.
+        suffix: ends every name the motif adds.
+        place: the motif frame to world numbers.
+        wall: when given, add a table and a 3 m wall of this area, named with it.
+        shift: (board y, drill y, hole x) [m], random shifts of the motif's poses.
+
+    Returns:
+        The motif's task names, first to last.
+    """
+    board_y, drill_y, hole_x = shift
+    board, drill = f"board_{suffix}", f"drill_{suffix}"
+    if wall is not None:
+        raw["scene"]["obstacles"] += [
+            box_obstacle(f"table_{wall}", (0.8, 1.2, 0.75), (0.0, 0.0, 0.375), place),
+            box_obstacle(f"wall_{wall}", (3.0, 0.1, 2.0), (-0.9, 2.05, 1.0), place),
+        ]
     raw["objects"] += [
         {
             "name": board,
             "shape": {"type": "box", "size": [0.4, 0.3, 0.02]},
-            "pose": [2.15 + dx, 0.25 + board_y, 0.903, _HALF_PI, 0.0, -_HALF_PI],
+            "pose": place(-0.25, 0.25 + board_y, 0.903, (_HALF_PI, 0.0, -_HALF_PI)),
             "grasps": [
                 {"name": "face_left", "pose": [-0.12, 0.0, 0.035, 0.0, _PI, 0.0]},
                 {"name": "face_left_flipped", "pose": [-0.12, 0.0, 0.035, _PI, 0.0, 0.0]},
@@ -117,41 +163,43 @@ def _add_motif(raw: dict[str, Any], k: int, dx: float, shift: np.ndarray) -> Non
         {
             "name": drill,
             "shape": {"type": "box", "size": [0.05, 0.05, 0.2]},
-            "pose": [2.15 + dx, -0.25 + drill_y, 0.778, _PI, -_HALF_PI, 0.0],
+            "pose": place(-0.25, -0.25 + drill_y, 0.778, (_PI, -_HALF_PI, 0.0)),
             "grasps": [
                 {"name": "body", "pose": [0.0, 0.0, -0.03, 0.0, -_HALF_PI, 0.0]},
                 {"name": "body_flipped", "pose": [0.0, 0.0, -0.03, -0.7071068, 0.0, 0.7071068, 0.0]},
             ],
         },
     ]
-    hole = [1.62 + dx + hole_x, 1.774, 1.0, -_HALF_PI, -_HALF_PI, 0.0]
+    hole_rpy = (-_HALF_PI, -_HALF_PI, 0.0)
+    names = [f"pick_part_{suffix}", f"pick_tool_{suffix}", f"hold_part_{suffix}", f"attach_part_{suffix}"]
     raw["tasks"] += [
         {
-            "name": f"pick_part_{k}",
+            "name": names[0],
             "object": board,
-            "post": [[2.15 + dx, 0.25 + board_y, 1.05, _HALF_PI, 0, -_HALF_PI]],
+            "post": [place(-0.25, 0.25 + board_y, 1.05, (_HALF_PI, 0, -_HALF_PI))],
         },
         {
-            "name": f"pick_tool_{k}",
+            "name": names[1],
             "object": drill,
-            "post": [[2.15 + dx, -0.25 + drill_y, 0.93, _PI, -_HALF_PI, 0]],
+            "post": [place(-0.25, -0.25 + drill_y, 0.93, (_PI, -_HALF_PI, 0))],
         },
         {
-            "name": f"hold_part_{k}",
+            "name": names[2],
             "object": board,
-            "post": [[1.5 + dx + hole_x, 1.987, 1.05, _HALF_PI, 0.0, 0.0]],
+            "post": [place(-0.9 + hole_x, 1.987, 1.05, (_HALF_PI, 0.0, 0.0))],
             "hold": True,
         },
         {
-            "name": f"attach_part_{k}",
+            "name": names[3],
             "object": drill,
             "motion": "keyframes",
-            "keyframes": [hole],
-            "post": [[hole[0], 1.874, *hole[2:]]],
+            "keyframes": [place(-0.78 + hole_x, 1.774, 1.0, hole_rpy)],
+            "post": [place(-0.78 + hole_x, 1.874, 1.0, hole_rpy)],
         },
     ]
     raw["relations"] += [
-        {"type": "immediacy", "from": f"pick_part_{k}", "to": f"hold_part_{k}"},
-        {"type": "immediacy", "from": f"pick_tool_{k}", "to": f"attach_part_{k}"},
-        {"type": "concurrence", "container": f"hold_part_{k}", "embedded": f"attach_part_{k}"},
+        {"type": "immediacy", "from": names[0], "to": names[2]},
+        {"type": "immediacy", "from": names[1], "to": names[3]},
+        {"type": "concurrence", "container": names[2], "embedded": names[3]},
     ]
+    return names

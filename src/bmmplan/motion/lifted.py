@@ -117,7 +117,7 @@ def plan_p2p_or_lifted(
     middle = plan_p2p(robot, checker, up_start, up_goal, agents, second, np.random.default_rng(seed + 1))
     if not middle.ok:
         return dataclasses.replace(middle, time_s=result.time_s + middle.time_s), False
-    path = np.vstack([q_start, middle.path, q_goal])
+    path = np.vstack([q_start, middle.path, robot.nearest_turn(middle.path[-1], q_goal)])
     path = path[np.r_[True, np.any(np.abs(np.diff(path, axis=0)) > 0.0, axis=1)]]  # no repeated points
     joined = dataclasses.replace(
         middle,

@@ -163,7 +163,8 @@ def plan_p2p(
 
     Returns:
         The result; on success ``path`` (m, nq) runs from ``q_start`` to ``q_goal``
-        and each straight segment is free at ``settings.verify_resolution``, with the
+        (on joints that turn without stop, to the angle of ``q_goal`` nearest
+        ``q_start``: the shortest way round, whole turns away from ``q_goal``) and each straight segment is free at ``settings.verify_resolution``, with the
         clearance kept.
 
     Raises:
@@ -173,7 +174,7 @@ def plan_p2p(
     cfg = settings or P2PSettings()
     t0 = time.perf_counter()
     start = np.asarray(q_start, dtype=float).copy()
-    goal = np.asarray(q_goal, dtype=float).copy()
+    goal = robot.nearest_turn(start, np.asarray(q_goal, dtype=float))
     _check_locked(robot, start, goal, agents)
     if cfg.clearance > 0.0:
         checker = checker.keeping_clear(cfg.clearance, (start, goal))
@@ -226,7 +227,7 @@ def _check_locked(robot: Robot, start: FloatArray, goal: FloatArray, agents: Age
 def _invalid_reason(robot: Robot, checker: CollisionChecker, q: FloatArray) -> str:
     """Why ``q`` cannot be a start or goal ("" when it can)."""
     if not robot.within_limits(q):
-        out = [robot.joint_names[i] for i in np.flatnonzero((q < robot.lower) | (q > robot.upper))]
+        out = [robot.joint_names[i] for i in np.flatnonzero(robot.outside_limits(q))]
         return f"outside the joint limits of {', '.join(out)}"
     if not checker.is_valid(q):
         pairs = checker.colliding_pairs(q)
@@ -234,31 +235,83 @@ def _invalid_reason(robot: Robot, checker: CollisionChecker, q: FloatArray) -> s
     return ""
 
 
+class BaseFrame:
+    """The moving joints' values with the base's (x, y, yaw) taken relative to its start pose.
+
+    OMPL samples a box of the base's x, y: in this frame the box, and so every
+    sample and the path found, are the same relative to the robot wherever the
+    world's axes point (a rotated and shifted problem gets the rotated and shifted
+    path). Without the base the values are the joints' own.
+    """
+
+    def __init__(self, robot: Robot, start: FloatArray, agents: AgentSet) -> None:
+        """The frame of ``start``'s base pose, for the joints of ``agents``."""
+        idx = list(agents.indices)
+        self.base = [idx.index(i) for i in robot.indices(Agent.BASE)] if agents.has_base else []
+        x, y, yaw = (float(start[i]) for i in robot.indices(Agent.BASE))
+        self.origin, self.yaw = np.array([x, y]), yaw
+        c, s = np.cos(yaw), np.sin(yaw)
+        self.rot = np.array([[c, -s], [s, c]])
+
+    def local(self, values: FloatArray) -> FloatArray:
+        """World values of the moving joints, shape (..., n), in this frame."""
+        out = np.array(values, dtype=float)
+        if self.base:
+            bx, by, byaw = self.base
+            out[..., [bx, by]] = (out[..., [bx, by]] - self.origin) @ self.rot
+            out[..., byaw] -= self.yaw
+        return out
+
+    def world(self, values: FloatArray) -> FloatArray:
+        """Values in this frame, shape (..., n), back in the world."""
+        out = np.array(values, dtype=float)
+        if self.base:
+            bx, by, byaw = self.base
+            out[..., [bx, by]] = out[..., [bx, by]] @ self.rot.T + self.origin
+            out[..., byaw] += self.yaw
+        return out
+
+
+def _local_box(start: FloatArray, goal: FloatArray, margin: float, frame: BaseFrame) -> FloatArray:
+    """The base's x, y box in ``frame`` [m]: the start and goal within ``margin``, shape (2, 2)."""
+    bx, by, _ = frame.base
+    ends = frame.local(np.array([start, goal]))[:, [bx, by]]
+    return np.array([ends.min(axis=0) - margin, ends.max(axis=0) + margin])
+
+
 def base_box(
     robot: Robot, start: FloatArray, goal: FloatArray, agents: AgentSet, margin: float
 ) -> tuple[FloatArray, FloatArray]:
-    """The box [m] the base's x, y stay in while the planner moves ``agents``: within
-    ``margin`` of the start and goal and within the joint limits (the start's
-    x, y when the base does not move)."""
+    """The world box [m] of x, y that holds every base position the planner may try while
+    it moves ``agents``: the box, in the start's base frame, within ``margin`` of the start
+    and goal, and within the joint limits (the start's x, y when the base does not move)."""
     xy = list(robot.indices(Agent.BASE)[:2])
     if not agents.has_base:
         return start[xy].copy(), start[xy].copy()
-    lo = np.maximum(robot.lower[xy], np.minimum(start[xy], goal[xy]) - margin)
-    hi = np.minimum(robot.upper[xy], np.maximum(start[xy], goal[xy]) + margin)
+    frame = BaseFrame(robot, start, agents)
+    idx = list(agents.indices)
+    box = _local_box(start[idx], goal[idx], margin, frame)
+    corners = np.array([[box[i, 0], box[j, 1]] for i in (0, 1) for j in (0, 1)]) @ frame.rot.T + frame.origin
+    lo = np.maximum(robot.lower[xy], corners.min(axis=0))
+    hi = np.minimum(robot.upper[xy], corners.max(axis=0))
     return lo, hi
 
 
 def _space(
-    robot: Robot, start: FloatArray, goal: FloatArray, agents: AgentSet, margin: float
+    robot: Robot, start: FloatArray, goal: FloatArray, agents: AgentSet, margin: float, frame: BaseFrame
 ) -> ob.StateSpace:
-    """The moving joints' box: joint limits, the base x, y near the start and goal."""
+    """The moving joints' box in ``frame``: joint limits, the base x, y near the start and goal,
+    a joint that turns without stop within half a turn beyond its start and goal."""
     idx = list(agents.indices)
     lo, hi = robot.lower[idx].copy(), robot.upper[idx].copy()
-    if agents.has_base:
-        box = base_box(robot, start, goal, agents, margin)
-        for n, i in enumerate(robot.indices(Agent.BASE)[:2]):
-            k = idx.index(i)
-            lo[k], hi[k] = box[0][n], box[1][n]
+    ends = frame.local(np.array([start[idx], goal[idx]]))
+    turns = robot.wrapping[idx]
+    lo[turns] = ends.min(axis=0)[turns] - np.pi
+    hi[turns] = ends.max(axis=0)[turns] + np.pi
+    if frame.base:
+        box = _local_box(start[idx], goal[idx], margin, frame)
+        bx, by, _ = frame.base
+        lo[[bx, by]], hi[[bx, by]] = box[0], box[1]
     space = ob.RealVectorStateSpace(len(idx))
     bounds = ob.RealVectorBounds(len(idx))
     for k in range(len(idx)):
@@ -275,11 +328,18 @@ def _state(space: ob.StateSpace, values: FloatArray) -> ob.State:
     return state
 
 
-def _validity(checker: CollisionChecker, q_full: FloatArray, idx: list[int]) -> Callable[[ob.State], bool]:
+def _validity(
+    robot: Robot, checker: CollisionChecker, q_full: FloatArray, idx: list[int], frame: BaseFrame
+) -> Callable[[ob.State], bool]:
     n, where = len(idx), np.asarray(idx)
+    lo, hi = robot.lower[where], robot.upper[where]
+    turns = robot.wrapping[where]
 
     def valid(state: ob.State) -> bool:
-        q_full[where] = state[0:n]  # a slice of the state: a list, faster than element by element
+        values = frame.world(state[0:n])  # a slice of the state: a list, faster than element by element
+        if np.any(~turns & ((values < lo) | (values > hi))):
+            return False  # the base's box in the start's frame may reach past its x, y limits
+        q_full[where] = values
         return checker.is_valid(q_full)
 
     return valid
@@ -306,13 +366,16 @@ def _solve(
     limit = cfg.time_per_agent * len(agents.agents)
     with ompl_logging_to(logger):
         ou.RNG.setSeed(seed)
-        space = _space(robot, start, goal, agents, cfg.base_margin)
+        frame = BaseFrame(robot, start, agents)
+        space = _space(robot, start, goal, agents, cfg.base_margin, frame)
         setup = og.SimpleSetup(space)
-        setup.setStateValidityChecker(_validity(checker, start.copy(), idx))
+        setup.setStateValidityChecker(_validity(robot, checker, start.copy(), idx, frame))
         si = setup.getSpaceInformation()
         # OMPL wants a fraction of the extent strictly between 0 and 1
         si.setStateValidityCheckingResolution(min(0.99, cfg.resolution / space.getMaximumExtent()))
-        setup.setStartAndGoalStates(_state(space, start[idx]), _state(space, goal[idx]))
+        setup.setStartAndGoalStates(
+            _state(space, frame.local(start[idx])), _state(space, frame.local(goal[idx]))
+        )
         setup.setPlanner(_make_planner(cfg.planner, si))
         budget = 0 if cfg.planner in _THREADED else cfg.checks_per_agent * len(agents.agents)
         outcome = setup.solve(_termination(checker, limit, budget))
@@ -321,7 +384,7 @@ def _solve(
             status, message = _failure(kind, outcome.asString(), limit)
             return status, message, np.empty((0, robot.nq))
         path = setup.getSolutionPath()
-        raw = _extract(path, start, idx)
+        raw = _extract(path, start, idx, frame)
         candidates = [raw]
         if cfg.simplify:
             # drop waypoints, then pull the path taut (the rope shortcut); over the
@@ -330,10 +393,10 @@ def _solve(
             simplifier = og.PathSimplifier(si)
             simplifier.reduceVertices(path)
             simplifier.ropeShortcutPath(path)
-            candidates.insert(0, _extract(path, start, idx))
+            candidates.insert(0, _extract(path, start, idx, frame))
             if cfg.smooth_steps > 0:
                 simplifier.smoothBSpline(path, cfg.smooth_steps)
-                candidates.insert(0, _extract(path, start, idx))
+                candidates.insert(0, _extract(path, start, idx, frame))
         # rounded, then shortcut, then raw, none longer than raw: a rounded or shortcut
         # path may graze an obstacle between the planner's checks, then the next is taken
         candidates = [c for c in candidates if path_length(c) <= path_length(raw) + 1e-12]
@@ -349,13 +412,13 @@ def _solve(
     return MotionStatus.COLLISION, "the path found collides when re-checked densely", np.empty((0, robot.nq))
 
 
-def _extract(path: og.PathGeometric, start: FloatArray, idx: list[int]) -> FloatArray:
-    """OMPL's path as full configurations, shape (m, nq)."""
+def _extract(path: og.PathGeometric, start: FloatArray, idx: list[int], frame: BaseFrame) -> FloatArray:
+    """OMPL's path (in ``frame``) as full world configurations, shape (m, nq)."""
     n = len(idx)
     out = np.repeat(start[None, :], path.getStateCount(), axis=0)
     for j in range(path.getStateCount()):
         state = path.getState(j)
-        out[j, idx] = [state[k] for k in range(n)]
+        out[j, idx] = frame.world(np.array([state[k] for k in range(n)]))
     return out
 
 

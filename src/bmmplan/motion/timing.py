@@ -160,7 +160,8 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     status, message = TimingStatus.SUCCESS, ""
     import toppra  # lazily: toppra imports matplotlib, which the core must not load
 
-    bounds = (robot.lower[moving], robot.upper[moving])
+    turns = robot.wrapping[moving]  # any angle: the path is unwrapped, no bound to keep
+    bounds = (np.where(turns, -np.inf, robot.lower[moving]), np.where(turns, np.inf, robot.upper[moving]))
     try:
         optimal = _spline_inside(sub, bounds, vlim, alim, cfg, _MAX_SPLITS) if cfg.spline else None
     except (ValueError, RuntimeError, ArithmeticError, toppra.exceptions.ToppraError) as exc:
@@ -184,7 +185,9 @@ def _full(robot: Robot, path: FloatArray, moving: npt.NDArray[np.intp], samples:
     full = np.repeat(path[:1], times.shape[0], axis=0)
     # the profiles stay within the limits (and the path's own waypoints): the clip
     # only removes rounding, it must never flatten a motion the velocities still show
-    full[:, moving] = np.clip(pos, robot.lower[moving], robot.upper[moving])
+    turns = robot.wrapping[moving]
+    low = np.where(turns, -np.inf, robot.lower[moving])
+    full[:, moving] = np.clip(pos, low, np.where(turns, np.inf, robot.upper[moving]))
     full[-1, moving] = path[-1, moving]
     dvel, dacc = np.zeros_like(full), np.zeros_like(full)
     dvel[:, moving], dacc[:, moving] = vel, acc

@@ -83,8 +83,12 @@ class ConstrainedRequest:
     def hold_still(
         pose: Pose, grips: Mapping[Agent, Pose], base_start: Sequence[float], base_goal: Sequence[float]
     ) -> ConstrainedRequest:
-        """The object stays at ``pose`` while the base moves in a straight line in (x, y, yaw)."""
-        frames = (_xyyaw(base_start), _xyyaw(base_goal))
+        """The object stays at ``pose`` while the base moves in a straight line in (x, y, yaw),
+        turning the shortest way round (the yaw of ``base_goal`` whole turns from its own)."""
+        start, goal = _xyyaw(base_start), _xyyaw(base_goal)
+        turn = goal[2] - start[2]
+        goal = (goal[0], goal[1], start[2] + math.remainder(turn, 2.0 * math.pi))
+        frames = (start, goal)
         return ConstrainedRequest(ConstraintKind.HOLD_STILL, (pose,), _grips(grips), frames)
 
     @staticmethod

@@ -360,7 +360,7 @@ def check_against_robot(problem: Problem, robot: Robot) -> None:
             )
         for k, (name, value) in enumerate(zip(names, values, strict=True)):
             lim = limits[name]
-            if not lim.lower <= value <= lim.upper:
+            if not lim.wraps and not lim.lower <= value <= lim.upper:
                 raise err(
                     f"{field}[{k}]",
                     f"joint {name} = {value:.6g} is outside its limits [{lim.lower:.6g}, {lim.upper:.6g}]",

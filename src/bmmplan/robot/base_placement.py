@@ -34,6 +34,7 @@ def base_candidates(
     targets: Mapping[Agent, pin.SE3],
     rng: np.random.Generator,
     n: int,
+    heading: float = 0.0,
 ) -> FloatArray:
     """Base poses (x, y, yaw) likely to let the arms reach their targets, best first.
 
@@ -48,6 +49,7 @@ def base_candidates(
         targets: world pose per end effector.
         rng: random generator.
         n: number of candidates.
+        heading: the base's yaw now [rad]: random fill-ups are drawn relative to it.
 
     Returns:
         Shape (n, 3): x [m], y [m], yaw [rad].
@@ -64,7 +66,7 @@ def base_candidates(
             score *= np.where(reachable, 0.5 + index, 0.0)
         pool = pool[np.argsort(-score, kind="stable")][:n]
     if len(pool) < n:
-        pool = np.vstack([pool, RandomSeeds(robot).bases(targets, rng, n - len(pool))])
+        pool = np.vstack([pool, RandomSeeds(robot).bases(targets, rng, n - len(pool), heading)])
     return pool
 
 
@@ -116,7 +118,9 @@ class MapSeeds:
         if not agents.has_base or not any(arm in self.arm_maps for arm in targets):
             return out
         robot = self.robot
-        out[:, list(robot.indices(Agent.BASE))] = base_candidates(robot, self.arm_maps, targets, rng, n)
+        base = list(robot.indices(Agent.BASE))
+        heading = float(np.asarray(q_start)[base[2]])
+        out[:, base] = base_candidates(robot, self.arm_maps, targets, rng, n, heading)
         for k in range(n):
             for arm, target in targets.items():
                 if arm not in agents:

@@ -4,7 +4,7 @@
 residual of each end-effector target is ``log6(oMf^-1 * target)`` (6 numbers,
 local frame), the unknowns are the agent set's joints only (every other joint is
 left exactly as it was), and each step is projected back into the joint limits
-(joints whose range spans a full turn wrap instead). :class:`CollisionResidual`
+(joints that turn without stop, ``Robot.wrapping``, take any angle). :class:`CollisionResidual`
 adds a hinge on coal distances for the collision-aware stage. The front ends
 (:class:`~bmmplan.robot.ik.NumericalIK`, :class:`~bmmplan.robot.ik.ArmIK`) live in
 :mod:`bmmplan.robot.ik`.
@@ -150,7 +150,7 @@ class LocalSolver:
         self._model = robot.model
         self._data = robot.model.createData()
         self._frame = {arm: robot.model.getFrameId(robot.ee_frames[arm]) for arm in ARMS}
-        self._wraps = revolute_mask(robot) & ((robot.upper - robot.lower) >= 2.0 * math.pi - 1e-9)
+        self._wraps = robot.wrapping  # turns without stop: any angle, the step keeps it near the seed
 
     def solve(
         self,
@@ -243,7 +243,7 @@ class LocalSolver:
         lo, hi = self.robot.lower[idx], self.robot.upper[idx]
         sub = q[idx]
         wraps = self._wraps[idx]
-        sub = np.where(wraps, lo + np.mod(sub - lo, 2.0 * math.pi), np.clip(sub, lo, hi))
+        sub = np.where(wraps, sub, np.clip(sub, lo, hi))
         q[idx] = sub
         return q
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import logging
+import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from importlib import resources
@@ -27,12 +28,17 @@ BUILTIN_ROBOTS = ("bmm17",)
 
 @dataclass(frozen=True)
 class JointLimits:
-    """Limits of one joint: position [rad or m], velocity [/s], acceleration [/s^2]."""
+    """Limits of one joint: position [rad or m], velocity [/s], acceleration [/s^2].
+
+    ``wraps``: the joint turns without stop; ``lower``, ``upper`` are then the
+    canonical range of its angle (one full turn), not a limit.
+    """
 
     lower: float
     upper: float
     velocity: float
     acceleration: float
+    wraps: bool = False
 
 
 class Robot:
@@ -81,7 +87,9 @@ class Robot:
             Agent.RIGHT: self._indices(spec.right.joints, "right.joints", source),
         }
         check_agents(self.model, spec, self.base_joints, source)
-        self.wrapping: np.ndarray = np.array([n in self.urdf.wrapping for n in self.joint_names], dtype=bool)
+        self.lower: FloatArray = np.array(self.model.lowerPositionLimit, dtype=float)
+        self.upper: FloatArray = np.array(self.model.upperPositionLimit, dtype=float)
+        self.wrapping: np.ndarray = self._wrapping()
         self.ee_frames: dict[Agent, str] = {Agent.LEFT: spec.left.ee_name, Agent.RIGHT: spec.right.ee_name}
         self.mount_frames: dict[Agent, str] = {
             Agent.LEFT: spec.left.mount_frame,
@@ -96,8 +104,6 @@ class Robot:
             Agent.LEFT: spec.left.gripper_links,
             Agent.RIGHT: spec.right.gripper_links,
         }
-        self.lower: FloatArray = np.array(self.model.lowerPositionLimit, dtype=float)
-        self.upper: FloatArray = np.array(self.model.upperPositionLimit, dtype=float)
         self.velocity_limit: FloatArray = np.array(self.model.velocityLimit, dtype=float)
         self.acceleration_limit: FloatArray = self._accelerations(spec, source)
         self.home: FloatArray = self._home(spec, source)
@@ -181,6 +187,15 @@ class Robot:
             )
         return int(self.model.getFrameId(frame))
 
+    def _wrapping(self) -> np.ndarray:
+        """Which joints turn without stop, shape (nq,) bools: the URDF's continuous
+        joints, and the base's yaw when its range is a full turn (a mobile base has
+        no yaw stop; its [-pi, pi] is the canonical range of the angle, not a limit)."""
+        out = np.array([n in self.urdf.wrapping for n in self.joint_names], dtype=bool)
+        yaw = self.joint_names.index(self.base_joints[2])
+        out[yaw] |= self.upper[yaw] - self.lower[yaw] >= 2.0 * math.pi - 1e-9
+        return out
+
     def _accelerations(self, spec: AgentsSpec, source: str) -> FloatArray:
         table = dict(spec.acceleration_limits)
         default = table.pop("default", 4.0)
@@ -245,6 +260,7 @@ class Robot:
                 float(self.upper[i]),
                 float(self.velocity_limit[i]),
                 float(self.acceleration_limit[i]),
+                bool(self.wrapping[i]),
             )
             for i, n in enumerate(self.joint_names)
         }
@@ -273,8 +289,32 @@ class Robot:
         return out
 
     def within_limits(self, q: FloatArray, tol: float = 1e-9) -> bool:
-        """True when every joint is inside its position limits."""
-        return bool(np.all(q >= self.lower - tol) and np.all(q <= self.upper + tol))
+        """True when every joint is inside its position limits (a joint that turns
+        without stop, :attr:`wrapping`, is within them at any angle)."""
+        return not self.outside_limits(q, tol).any()
+
+    def outside_limits(self, q: FloatArray, tol: float = 1e-9) -> np.ndarray:
+        """Which joints of ``q`` (nq,) lie outside their position limits, shape (nq,) bools."""
+        q = np.asarray(q, dtype=float)
+        return ~self.wrapping & ((q < self.lower - tol) | (q > self.upper + tol))
+
+    def nearest_turn(self, q_from: FloatArray, q_to: FloatArray) -> FloatArray:
+        """``q_to`` with every joint that turns without stop moved by whole turns to
+        within pi of ``q_from``: the goal of the shortest way round, shape (nq,) or (n, nq)."""
+        q_to = np.array(q_to, dtype=float)
+        delta = np.asarray(q_to - q_from, dtype=float)
+        return np.where(self.wrapping, q_to - 2.0 * math.pi * np.round(delta / (2.0 * math.pi)), q_to)
+
+    def difference(self, q_a: FloatArray, q_b: FloatArray) -> FloatArray:
+        """``q_b - q_a`` [rad, m], the shortest way round for joints that turn without stop."""
+        delta = np.asarray(q_b, dtype=float) - np.asarray(q_a, dtype=float)
+        return np.where(self.wrapping, np.mod(delta + math.pi, 2.0 * math.pi) - math.pi, delta)
+
+    def aligned_path(self, path: FloatArray, q_from: FloatArray) -> FloatArray:
+        """``path`` (m, nq) shifted by whole turns, on joints that turn without stop, so
+        that it starts within pi of ``q_from``; the path itself is unchanged."""
+        path = np.asarray(path, dtype=float)
+        return path + (self.nearest_turn(q_from, path[0]) - path[0])
 
     # ------------------------------------------------------------------ kinematics
     def forward(self, q: FloatArray) -> None:

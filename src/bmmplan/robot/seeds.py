@@ -55,18 +55,24 @@ class RandomSeeds:
         out = np.tile(np.asarray(q_start, dtype=float), (n, 1))
         out[:, idx] = rng.uniform(robot.lower[idx], robot.upper[idx], (n, len(idx)))
         if agents.has_base:
-            out[:, list(robot.indices(Agent.BASE))] = self.bases(targets, rng, n)
+            base = list(robot.indices(Agent.BASE))
+            out[:, base] = self.bases(targets, rng, n, float(np.asarray(q_start)[base[2]]))
         return out
 
-    def bases(self, targets: Mapping[Agent, pin.SE3], rng: np.random.Generator, n: int) -> FloatArray:
-        """Random base poses (n, 3): x, y uniform within ``radius`` of the targets' centre, yaw uniform."""
+    def bases(
+        self, targets: Mapping[Agent, pin.SE3], rng: np.random.Generator, n: int, heading: float = 0.0
+    ) -> FloatArray:
+        """Random base poses (n, 3): x, y uniform within ``radius`` of the targets' centre, yaw uniform.
+
+        The angles are drawn relative to ``heading`` [rad] (the base's yaw now), so
+        that the same draws give the same poses relative to the robot wherever the
+        world's axes point.
+        """
         centre = np.mean([t.translation[:2] for t in targets.values()], axis=0)
         r = self.radius * np.sqrt(rng.uniform(0.0, 1.0, n))
-        phi = rng.uniform(-math.pi, math.pi, n)
-        return np.stack(
-            [centre[0] + r * np.cos(phi), centre[1] + r * np.sin(phi), rng.uniform(-math.pi, math.pi, n)],
-            axis=1,
-        )
+        phi = heading + rng.uniform(-math.pi, math.pi, n)
+        yaw = np.remainder(heading + rng.uniform(-math.pi, math.pi, n) + math.pi, 2.0 * math.pi) - math.pi
+        return np.stack([centre[0] + r * np.cos(phi), centre[1] + r * np.sin(phi), yaw], axis=1)
 
 
 class MixedSeeds:

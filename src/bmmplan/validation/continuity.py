@@ -3,7 +3,8 @@
 - ``time-order``: sample times strictly increase.
 - ``jump``: no joint moves between two samples farther than its velocity limit
   allows over that interval (with the velocity tolerance, plus
-  ``position_tolerance``).
+  ``position_tolerance``). A joint that turns without stop (a continuous joint,
+  the base's yaw) moves the shortest way round: from pi to -pi is no move.
 - ``consistency``: positions and velocities agree: between two samples the
   change of position is the mean of the two velocities times the interval, to
   within what the acceleration limit allows (``a_max dt^2 / 4``, the bang-bang
@@ -57,7 +58,7 @@ def _time_order(timeline: Timeline) -> list[Violation]:
 def _jumps(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
     plan, robot = timeline.plan, timeline.robot
     dt = np.diff(plan.times)
-    step = np.abs(np.diff(plan.positions, axis=0))
+    step = np.abs(_steps(timeline))
     allowed = np.outer(np.maximum(dt, 0.0), robot.velocity_limit * (1.0 + settings.rate_tolerance))
     bad = step > allowed + settings.position_tolerance
     out = []
@@ -84,12 +85,17 @@ def _jumps(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
     return out
 
 
+def _steps(timeline: Timeline) -> np.ndarray:
+    """Each joint's change between consecutive samples, shape (k - 1, nq), the
+    shortest way round on joints that turn without stop."""
+    positions = timeline.plan.positions
+    return timeline.robot.difference(positions[:-1], positions[1:])
+
+
 def _consistency(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
     plan, robot = timeline.plan, timeline.robot
     dt = np.maximum(np.diff(plan.times), 0.0)[:, None]
-    residual = np.abs(
-        np.diff(plan.positions, axis=0) - 0.5 * (plan.velocities[1:] + plan.velocities[:-1]) * dt
-    )
+    residual = np.abs(_steps(timeline) - 0.5 * (plan.velocities[1:] + plan.velocities[:-1]) * dt)
     allowed = (
         0.25 * robot.acceleration_limit * dt**2 * (1.0 + settings.rate_tolerance)
         + settings.position_tolerance
@@ -202,7 +208,7 @@ def _locked(timeline: Timeline, settings: ValidationSettings) -> list[Violation]
         if not locked or not inside.any():
             continue
         q0 = timeline.q_at(seg.start)
-        drift = np.abs(plan.positions[inside][:, locked] - q0[locked]).max(axis=0)
+        drift = np.abs(robot.difference(q0, plan.positions[inside])[:, locked]).max(axis=0)
         moved = [locked[k] for k in np.flatnonzero(drift > settings.position_tolerance)]
         if moved:
             names = [plan.joint_names[j] for j in moved]

@@ -42,8 +42,8 @@ def check_limits(timeline: Timeline, settings: ValidationSettings) -> FamilyResu
         "position-limit",
         plan.times,
         plan.positions,
-        robot.lower - settings.position_tolerance,
-        robot.upper + settings.position_tolerance,
+        np.where(robot.wrapping, -np.inf, robot.lower - settings.position_tolerance),  # turns: any angle
+        np.where(robot.wrapping, np.inf, robot.upper + settings.position_tolerance),
         robot.lower,
         robot.upper,
         plan.joint_names,

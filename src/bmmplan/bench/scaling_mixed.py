@@ -1,0 +1,283 @@
+"""Generated mixed task networks: every motion kind and relation, over several work areas.
+
+A network of n tasks is a sequence of *motifs* (small task groups with their
+objects), each placed in a *work area*: a table, with a wall for the
+hold-and-drill motif, at a random floor pose (x, y, yaw) drawn from the seed on a
+grid of cells ``cell`` metres apart around the robot's start. Motifs are written
+in their area's frame (the table's centre on the floor, the robot working from
+its -x side) and moved into the world with
+:class:`~bmmplan.problem.transform.FloorTransform`. The motifs:
+
+========== ===== ======================================================================
+motif      tasks what
+========== ===== ======================================================================
+``wall``   4     the attach_board network (:mod:`bmmplan.bench.scaling`): two free
+                 picks, a hold on the wall (immediacy) and a drill through key frames
+                 (concurrence)
+``bar``    2     a rod taken with both arms: a straight two-arm lift, then a two-arm
+                 free carry back onto the table (immediacy)
+``shift``  2     a pick (free), then the object held still while the base moves to a
+                 ``base_post`` (immediacy)
+``slide``  1     a straight-line lift (``linear``)
+``move``   1     a free pick and place along the table
+``visit``  1     a pick and place through a key frame (``keyframes``)
+========== ===== ======================================================================
+
+Motifs later in the sequence may wait for earlier ones (random precedence). Every
+network of 8 tasks or more starts with one ``wall``, ``bar`` and ``shift`` motif
+(in a random order), so that it holds every motion kind and every relation.
+
+Extension point: a motif is a function ``(raw, name, area, slot) -> tasks`` in
+:data:`MOTIFS`; a hand-over motif (one arm passes an object to the other) is to
+be added there once the problem format can express a hand-over.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from bmmplan.bench.scaling import TASKS_PER_MOTIF, box_obstacle, place_wall_motif
+from bmmplan.errors import ProblemError
+from bmmplan.geometry import Pose
+from bmmplan.problem.loading import problem_from_dict
+from bmmplan.problem.model import Problem
+from bmmplan.problem.transform import FloorTransform
+
+_HALF_PI = math.pi / 2
+_LYING = (math.pi, -_HALF_PI, 0.0)  # a tool lying on the table, its +z along the area's +x
+_TOOL_GRASPS = [
+    {"name": "body", "pose": [0.0, 0.0, -0.03, 0.0, -_HALF_PI, 0.0]},
+    {"name": "body_flipped", "pose": [0.0, 0.0, -0.03, -0.7071068, 0.0, 0.7071068, 0.0]},
+]
+_ROD_GRASPS = [
+    {"name": "near_end", "pose": [0.0, 0.0, -0.43, 0.0, _HALF_PI, 0.0], "arm": "right"},
+    {"name": "near_end_flipped", "pose": [0.0, 0.0, -0.43, 0.0, _HALF_PI, math.pi], "arm": "right"},
+    {"name": "middle", "pose": [0.0, 0.0, -0.25, 0.0, _HALF_PI, 0.0], "arm": "left"},
+    {"name": "middle_flipped", "pose": [0.0, 0.0, -0.25, 0.0, _HALF_PI, math.pi], "arm": "left"},
+]
+_TOOL_Z = 0.778  # a lying tool's centre on a 0.75 m table
+_SLOTS = (-0.5, 0.0, 0.5)  # places along a bench table (area y) [m]
+
+
+@dataclass(frozen=True)
+class MixedSettings:
+    """The shape of a generated mixed network.
+
+    Attributes:
+        tasks: number of tasks (at least 1).
+        cell: distance between the centres of two work areas' cells [m].
+        precedence: chance that a motif waits for the one before it.
+        seed: seed of the layout, the motifs and the relations.
+    """
+
+    tasks: int = 8
+    cell: float = 6.0
+    precedence: float = 0.5
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Area:
+    """A work area: its index and its floor pose."""
+
+    index: int
+    place: FloorTransform
+
+    def pose(self, x: float, y: float, z: float, rpy: tuple[float, float, float] = _LYING) -> list[float]:
+        """A pose given in the area's frame, as 7 world numbers (x y z qx qy qz qw)."""
+        return self.place.apply(Pose.from_xyz_rpy(x, y, z, *rpy)).as_list()
+
+    def base(self, x: float, y: float, yaw: float = 0.0) -> list[float]:
+        """A base pose given in the area's frame, as world (x, y, yaw)."""
+        return list(self.place.apply_base((x, y, yaw)))
+
+
+Motif = Callable[[dict[str, Any], str, Area, float], list[str]]
+
+
+def _tool(raw: dict[str, Any], name: str, area: Area, x: float, y: float) -> None:
+    shape = {"type": "box", "size": [0.05, 0.05, 0.2]}
+    raw["objects"].append(
+        {"name": name, "shape": shape, "pose": area.pose(x, y, _TOOL_Z), "grasps": _TOOL_GRASPS}
+    )
+
+
+def _slide(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
+    _tool(raw, f"{name}_tool", area, -0.25, y)
+    post = area.pose(-0.25, y, _TOOL_Z + 0.15)
+    raw["tasks"].append({"name": name, "object": f"{name}_tool", "motion": "linear", "post": [post]})
+    return [name]
+
+
+def _move(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
+    _tool(raw, f"{name}_tool", area, -0.25, y - 0.1)
+    post = area.pose(-0.25, y + 0.1, _TOOL_Z)
+    raw["tasks"].append({"name": name, "object": f"{name}_tool", "post": [post]})
+    return [name]
+
+
+def _visit(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
+    _tool(raw, f"{name}_tool", area, -0.25, y)
+    via = area.pose(-0.3, y, _TOOL_Z + 0.2)
+    post = area.pose(-0.2, y + 0.1, _TOOL_Z)
+    raw["tasks"].append(
+        {"name": name, "object": f"{name}_tool", "motion": "keyframes", "keyframes": [via], "post": [post]}
+    )
+    return [name]
+
+
+def _shift(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
+    obj = f"{name}_tool"
+    _tool(raw, obj, area, -0.25, y)
+    up = area.pose(-0.25, y, _TOOL_Z + 0.15)
+    pick, hold = f"{name}_pick", f"{name}_hold"
+    bases = [area.base(-1.0, y + side, 0.0) for side in (-0.3, 0.3)]
+    raw["tasks"] += [
+        {"name": pick, "object": obj, "post": [up]},
+        {"name": hold, "object": obj, "motion": "still", "post": [up], "base_post": bases},
+    ]
+    raw["relations"].append({"type": "immediacy", "from": pick, "to": hold})
+    return [pick, hold]
+
+
+def _bar(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
+    rod = f"{name}_rod"
+    rpy = (0.0, _HALF_PI, 0.0)  # the rod's axis along the area's +x, half of it over the table's edge
+    shape = {"type": "cylinder", "radius": 0.02, "length": 0.9}
+    raw["objects"].append(
+        {"name": rod, "shape": shape, "pose": area.pose(-0.4, y, 0.786, rpy), "grasps": _ROD_GRASPS}
+    )
+    lift, put = f"{name}_lift", f"{name}_put"
+    raw["tasks"] += [
+        {
+            "name": lift,
+            "object": rod,
+            "agents": {"count": 2},
+            "motion": "linear",
+            "post": [area.pose(-0.4, y, 0.936, rpy)],
+        },
+        {"name": put, "object": rod, "agents": {"count": 2}, "post": [area.pose(-0.4, y + 0.15, 0.786, rpy)]},
+    ]
+    raw["relations"].append({"type": "immediacy", "from": lift, "to": put})
+    return [lift, put]
+
+
+def _wall(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
+    del y  # the wall motif takes its whole area
+    return place_wall_motif(raw, name, area.pose, wall=str(area.index))
+
+
+#: Bench motifs by name: (tasks, function); ``wall`` takes an area of its own.
+MOTIFS: dict[str, tuple[int, Motif]] = {
+    "bar": (2, _bar),
+    "shift": (2, _shift),
+    "slide": (1, _slide),
+    "move": (1, _move),
+    "visit": (1, _visit),
+}
+
+
+def mixed_network(settings: MixedSettings) -> dict[str, Any]:
+    """The problem as plain data in the file layout (``docs/problem-format.md``).
+
+    Raises:
+        ProblemError: fewer than one task, or cells too close for two areas (< 5 m).
+    """
+    if settings.tasks < 1:
+        raise ProblemError(
+            f"expected at least 1, got {settings.tasks}", source="mixed_network", field="tasks"
+        )
+    if settings.cell < 5.0:
+        raise ProblemError(
+            f"expected at least 5.0 m, got {settings.cell}", source="mixed_network", field="cell"
+        )
+    rng = np.random.default_rng(settings.seed)
+    plan = _motif_sequence(settings.tasks, rng)
+    raw: dict[str, Any] = {
+        "name": f"mixed_{settings.tasks}_seed{settings.seed}",
+        "description": f"{settings.tasks} tasks in {len(plan)} motifs over generated work areas (seed {settings.seed}).",
+        "robot": "bmm17",
+        "start": {"base": [0.0, 0.0, float(rng.uniform(-math.pi, math.pi))]},
+        "scene": {"obstacles": []},
+        "objects": [],
+        "tasks": [],
+        "relations": [],
+    }
+    cells = _cells(len(plan), rng)
+    area: Area | None = None
+    slots: list[float] = []
+    previous: list[str] = []
+    for k, kind in enumerate(plan):
+        if kind == "wall" or not slots:
+            area = Area(area.index + 1 if area else 0, _cell_place(cells.pop(0), settings.cell, rng))
+            slots = [] if kind == "wall" else list(_SLOTS)
+            if kind != "wall":
+                raw["scene"]["obstacles"].append(
+                    box_obstacle(f"table_{area.index}", (0.8, 1.6, 0.75), (0.0, 0.0, 0.375), area.pose)
+                )
+        assert area is not None
+        if kind == "wall":
+            names = _wall(raw, f"m{k}", area, 0.0)
+        else:
+            names = MOTIFS[kind][1](raw, f"m{k}_{kind}", area, slots.pop(int(rng.integers(len(slots)))))
+        if previous and rng.random() < settings.precedence:
+            raw["relations"].append({"type": "precedence", "before": previous[-1], "after": names[0]})
+        previous = names
+    return raw
+
+
+def mixed_problem(settings: MixedSettings) -> Problem:
+    """The generated problem, loaded and checked like a file (:func:`problem_from_dict`).
+
+    Raises:
+        ProblemError: bad settings, or (a bug) a network the loader rejects.
+    """
+    return problem_from_dict(
+        mixed_network(settings), source=f"<mixed_network {settings.tasks} tasks, seed {settings.seed}>"
+    )
+
+
+def _motif_sequence(tasks: int, rng: np.random.Generator) -> list[str]:
+    """Motif kinds adding up to ``tasks``: wall, bar and shift first (from 8 tasks), then random."""
+    plan = [str(k) for k in rng.permutation(["wall", "bar", "shift"])] if tasks >= 8 else []
+    left = tasks - sum(_size(k) for k in plan)
+    kinds = ["wall", *MOTIFS]
+    while left > 0:
+        fits = [k for k in kinds if _size(k) <= left]
+        kind = str(fits[int(rng.integers(len(fits)))])
+        plan.append(kind)
+        left -= _size(kind)
+    return plan
+
+
+def _size(kind: str) -> int:
+    return TASKS_PER_MOTIF if kind == "wall" else MOTIFS[kind][0]
+
+
+def _cells(n: int, rng: np.random.Generator) -> list[tuple[int, int]]:
+    """``n`` distinct grid cells around the start's cell (not the start's own), nearest rings first."""
+    ring = 1
+    out: list[tuple[int, int]] = []
+    while len(out) < n:
+        cells = [
+            (i, j)
+            for i in range(-ring, ring + 1)
+            for j in range(-ring, ring + 1)
+            if max(abs(i), abs(j)) == ring
+        ]
+        out += [cells[int(k)] for k in rng.permutation(len(cells))]
+        ring += 1
+    return out[:n]
+
+
+def _cell_place(cell: tuple[int, int], size: float, rng: np.random.Generator) -> FloorTransform:
+    """An area's floor pose: its cell's centre, shifted a little, turned any way."""
+    dx, dy = rng.uniform(-0.15 * size, 0.15 * size, 2)
+    return FloorTransform(
+        float(rng.uniform(-math.pi, math.pi)), cell[0] * size + float(dx), cell[1] * size + float(dy)
+    )

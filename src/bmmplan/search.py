@@ -30,6 +30,7 @@ from bmmplan.motion.segments import FailureKind, MotionFailure
 from bmmplan.motion.window import WindowPlan
 from bmmplan.plan import Plan
 from bmmplan.problem.model import Problem
+from bmmplan.problem.precheck import precheck
 from bmmplan.problem.windows import temporal_windows
 from bmmplan.robot.robot import Robot
 from bmmplan.search_result import (
@@ -125,11 +126,14 @@ class TwoLayerSearch:
         self.restarts = 0
         self._last_failure = ""
         self._window_cache: dict[bytes, WindowPlan] = {}
+        self.findings = precheck(problem, robot)
 
     def run(self) -> SearchResult:
         """Search until a plan is found and improved, the trees are exhausted or time runs out."""
         loop = _Loop.start(len(self.windows), self.settings.time_limit)
-        while self._step(loop):
+        # when the pre-check names a cause, no search can succeed: the loop's status stays infeasible
+        searching = not any(f.fatal for f in self.findings)
+        while searching and self._step(loop):
             pass
         return self._result(loop, time.perf_counter() - loop.t0)
 
@@ -235,7 +239,9 @@ class TwoLayerSearch:
         report = (
             None
             if loop.best is not None
-            else infeasibility_report(parts.trees_built, self._last_failure, self.restarts)
+            else infeasibility_report(
+                parts.trees_built, self._last_failure, self.restarts, tuple(map(str, self.findings))
+            )
         )
         return SearchResult(
             status,

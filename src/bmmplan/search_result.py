@@ -51,10 +51,11 @@ class InfeasibilityReport:
     tasks: dict[str, dict[str, str]]
     last_motion_failure: str
     restarts: int = 0
+    causes: tuple[str, ...] = ()  # the pre-check's findings (bmmplan.problem.precheck), fatal first
 
     def lines(self) -> list[str]:
-        """One line per task and agent set, for a person to read."""
-        out = []
+        """One line per cause found before the search, then per task and agent set."""
+        out = [f"cause: {c}" for c in self.causes]
         if self.restarts:
             out.append(f"searched {self.restarts + 1} times, with fresh IK samples each time")
         for task, sets in self.tasks.items():
@@ -103,7 +104,7 @@ class SearchResult:
 
 
 def infeasibility_report(
-    trees: list[AssignmentTree], last_motion_failure: str, restarts: int = 0
+    trees: list[AssignmentTree], last_motion_failure: str, restarts: int = 0, causes: tuple[str, ...] = ()
 ) -> InfeasibilityReport:
     """Collect every pruned or failed node's reason, first seen per task and agent set."""
     tasks: dict[str, dict[str, str]] = defaultdict(dict)
@@ -112,7 +113,7 @@ def infeasibility_report(
             failed = node.status in (NodeStatus.PRUNED, NodeStatus.FAILED)
             if failed and node.task and node.agent_set and node.reason is not None:
                 tasks[node.task].setdefault(node.agent_set.name, str(node.reason))
-    return InfeasibilityReport(dict(tasks), last_motion_failure, restarts)
+    return InfeasibilityReport(dict(tasks), last_motion_failure, restarts, causes)
 
 
 def collect_stats(parts: Components, elapsed: float) -> dict[str, Any]:

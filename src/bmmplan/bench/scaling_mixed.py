@@ -72,12 +72,15 @@ class MixedSettings:
         tasks: number of tasks (at least 1).
         cell: distance between the centres of two work areas' cells [m].
         precedence: chance that a motif waits for the one before it.
+        kinds: the motif kinds to draw from (``wall`` and the names in :data:`MOTIFS`);
+            empty: all, with ``wall``, ``bar`` and ``shift`` first from 8 tasks on.
         seed: seed of the layout, the motifs and the relations.
     """
 
     tasks: int = 8
     cell: float = 6.0
     precedence: float = 0.5
+    kinds: tuple[str, ...] = ()
     seed: int = 0
 
 
@@ -197,7 +200,14 @@ def mixed_network(settings: MixedSettings) -> dict[str, Any]:
             f"expected at least 5.0 m, got {settings.cell}", source="mixed_network", field="cell"
         )
     rng = np.random.default_rng(settings.seed)
-    plan = _motif_sequence(settings.tasks, rng)
+    unknown = sorted(set(settings.kinds) - {"wall", *MOTIFS})
+    if unknown:
+        raise ProblemError(
+            f"unknown motif kinds {unknown}; known: wall, {', '.join(MOTIFS)}",
+            source="mixed_network",
+            field="kinds",
+        )
+    plan = _motif_sequence(settings.tasks, settings.kinds, rng)
     raw: dict[str, Any] = {
         "name": f"mixed_{settings.tasks}_seed{settings.seed}",
         "description": f"{settings.tasks} tasks in {len(plan)} motifs over generated work areas (seed {settings.seed}).",
@@ -242,13 +252,15 @@ def mixed_problem(settings: MixedSettings) -> Problem:
     )
 
 
-def _motif_sequence(tasks: int, rng: np.random.Generator) -> list[str]:
-    """Motif kinds adding up to ``tasks``: wall, bar and shift first (from 8 tasks), then random."""
-    plan = [str(k) for k in rng.permutation(["wall", "bar", "shift"])] if tasks >= 8 else []
+def _motif_sequence(tasks: int, only: tuple[str, ...], rng: np.random.Generator) -> list[str]:
+    """Motif kinds adding up to ``tasks``: wall, bar and shift first (from 8 tasks, unless
+    ``only`` names the kinds), then random ones (of ``only`` when given)."""
+    first = [str(k) for k in rng.permutation(["wall", "bar", "shift"])] if tasks >= 8 and not only else []
+    plan = first
     left = tasks - sum(_size(k) for k in plan)
-    kinds = ["wall", *MOTIFS]
+    kinds = list(only) or ["wall", *MOTIFS]
     while left > 0:
-        fits = [k for k in kinds if _size(k) <= left]
+        fits = [k for k in kinds if _size(k) <= left] or ["slide"]
         kind = str(fits[int(rng.integers(len(fits)))])
         plan.append(kind)
         left -= _size(kind)

@@ -61,7 +61,7 @@ _ROD_GRASPS = [
     {"name": "middle_flipped", "pose": [0.0, 0.0, -0.25, 0.0, _HALF_PI, math.pi], "arm": "left"},
 ]
 _TOOL_Z = 0.778  # a lying tool's centre on a 0.75 m table
-_SLOTS = (-0.5, 0.0, 0.5)  # places along a bench table (area y) [m]
+_SLOTS = (-0.5, 0.0, 0.5)  # places along a bench table (area y) [m]; an area takes two motifs
 
 
 @dataclass(frozen=True)
@@ -225,7 +225,7 @@ def mixed_network(settings: MixedSettings) -> dict[str, Any]:
     for k, kind in enumerate(plan):
         if kind == "wall" or not slots:
             area = Area(area.index + 1 if area else 0, _cell_place(cells.pop(0), settings.cell, rng))
-            slots = [] if kind == "wall" else list(_SLOTS)
+            slots = [] if kind == "wall" else [float(v) for v in rng.choice(_SLOTS, 2, replace=False)]
             if kind != "wall":
                 raw["scene"]["obstacles"].append(
                     box_obstacle(f"table_{area.index}", (0.8, 1.6, 0.75), (0.0, 0.0, 0.375), area.pose)
@@ -234,7 +234,7 @@ def mixed_network(settings: MixedSettings) -> dict[str, Any]:
         if kind == "wall":
             names = _wall(raw, f"m{k}", area, 0.0)
         else:
-            names = MOTIFS[kind][1](raw, f"m{k}_{kind}", area, slots.pop(int(rng.integers(len(slots)))))
+            names = MOTIFS[kind][1](raw, f"m{k}_{kind}", area, slots.pop())
         if previous and rng.random() < settings.precedence:
             raw["relations"].append({"type": "precedence", "before": previous[-1], "after": names[0]})
         previous = names

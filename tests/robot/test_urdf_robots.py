@@ -10,10 +10,12 @@ import numpy as np
 import pytest
 
 from bmmplan.errors import RobotError
+from bmmplan.motion.p2p import P2PSettings, plan_p2p
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import ArmIK
 from bmmplan.robot.robot import Robot
+from bmmplan.robot.scene import Scene
 from bmmplan.robot.urdf import PACKAGE_PATH_VARIABLE
 
 Variant = Callable[..., Path]
@@ -93,3 +95,21 @@ def test_missing_mesh_names_the_link_and_the_uri(variant: Variant, uri: str, cau
     assert info.value.source.endswith("robot.urdf")
     assert "link 'torso' collision[1]" in info.value.field
     assert uri in str(info.value)
+
+
+def test_a_continuous_arm_joint_turns_the_short_way(variant: Variant) -> None:
+    """A URDF continuous joint (left_joint_7 of a bmm17 variant) from 3.0 to -3.0 turns 0.28 rad."""
+    rob = Robot.load(variant(continuous=("left_joint_7", "right_joint_7")))
+    j = rob.index_of("left_joint_7")
+    q0, q1 = rob.home.copy(), rob.home.copy()
+    q0[j], q1[j] = 3.0, -3.0
+    res = plan_p2p(
+        rob,
+        CollisionChecker(rob, Scene()),
+        q0,
+        q1,
+        rob.agent_set_by_name("left"),
+        P2PSettings(time_per_agent=2.0),
+    )
+    assert res.ok, res.message
+    assert float(np.abs(np.diff(res.path[:, j])).sum()) == pytest.approx(2 * math.pi - 6.0)

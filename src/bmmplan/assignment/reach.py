@@ -27,6 +27,7 @@ from bmmplan.robot.ik import ArmIK, IKResult, IKStatus, NumericalIK
 
 if TYPE_CHECKING:
     from bmmplan.robot.capability import CapabilityMap
+    from bmmplan.robot.robot import Robot
 
 REACH_SAMPLE = 0.05  # [m] (and 0.5 rad) between the path poses the capability map is asked about
 
@@ -71,7 +72,9 @@ class Reach:
             if float(index[0]) < self.settings.capmap_prune_below:
                 return PruneReason(
                     Rule.CAPABILITY_MAP,
-                    f"{arm.value} arm cannot reach the pose from here (reachability {float(index[0]):.2f})",
+                    f"{arm.value} arm cannot reach the pose at ({_xyz(se3[arm])}) from here, "
+                    f"{_from_shoulder(self.numeric.robot, arm, q, se3[arm]):.2f} m from its shoulder "
+                    f"(reachability {float(index[0]):.2f})",
                     Pose.from_se3(se3[arm]),
                 )
         checker = world if isinstance(world, CollisionChecker) else world()
@@ -94,7 +97,12 @@ class Reach:
                 else "every IK solution collides"
             )
             return PruneReason(Rule.COLLISION, detail, pose, pair)
-        return PruneReason(Rule.IK, f"no IK solution for {agent_set.name}", pose)
+        where = ", ".join(f"{v:.2f}" for v in pose.position)
+        detail = (
+            f"no IK solution for {agent_set.name} to the gripper pose at ({where}): the closest "
+            f"is {result.position_error:.3f} m, {result.rotation_error:.2f} rad off"
+        )
+        return PruneReason(Rule.IK, detail, pose)
 
     def reachable(self, arm: Agent, q: FloatArray, target: pin.SE3) -> bool:
         """True when ``arm`` reaches ``target`` from ``q``'s base pose (the map, then closed-form IK,
@@ -138,3 +146,12 @@ class Reach:
                     request.object_pose(float(fractions[worst])),
                 )
         return None
+
+
+def _xyz(target: pin.SE3) -> str:
+    return ", ".join(f"{v:.2f}" for v in target.translation)
+
+
+def _from_shoulder(robot: Robot, arm: Agent, q: FloatArray, target: pin.SE3) -> float:
+    """Distance [m] from ``arm``'s mount at ``q`` to ``target``'s position."""
+    return float(np.linalg.norm(target.translation - robot.mount_pose(q, arm).translation))

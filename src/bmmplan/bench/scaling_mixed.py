@@ -16,8 +16,8 @@ motif      tasks what
                  (concurrence)
 ``bar``    2     a rod taken with both arms: a straight two-arm lift, then a two-arm
                  free carry back onto the table (immediacy)
-``shift``  2     a pick (free), then the object held still while the base moves to a
-                 ``base_post`` (immediacy)
+``shift``  2     a pick (free) ending at a ``base_post``, then the object held still
+                 while the base steps sideways to another ``base_post`` (immediacy)
 ``slide``  1     a straight-line lift (``linear``)
 ``move``   1     a free pick and place along the table
 ``visit``  1     a pick and place through a key frame (``keyframes``)
@@ -61,6 +61,7 @@ _ROD_GRASPS = [
     {"name": "middle_flipped", "pose": [0.0, 0.0, -0.25, 0.0, _HALF_PI, math.pi], "arm": "left"},
 ]
 _TOOL_Z = 0.778  # a lying tool's centre on a 0.75 m table
+_STAND = -1.10  # where the base stands at a bench table (area x) [m]: the idle arm's gripper clear of it
 _SLOTS = (-0.5, 0.0, 0.5)  # places along a bench table (area y) [m]; an area takes two motifs
 
 
@@ -136,12 +137,13 @@ def _visit(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
 
 def _shift(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
     obj = f"{name}_tool"
-    _tool(raw, obj, area, -0.25, y)
-    up = area.pose(-0.25, y, _TOOL_Z + 0.15)
+    _tool(raw, obj, area, -0.35, y)  # near the edge: within reach of the base standing clear
+    up = area.pose(-0.35, y, _TOOL_Z + 0.15)
     pick, hold = f"{name}_pick", f"{name}_hold"
-    bases = [area.base(-1.0, y + side, 0.0) for side in (-0.3, 0.3)]
+    # the pick ends with the base squarely in front of the tool, the hold steps it sideways
+    bases = [area.base(_STAND, y + side, 0.0) for side in (-0.2, 0.2)]
     raw["tasks"] += [
-        {"name": pick, "object": obj, "post": [up]},
+        {"name": pick, "object": obj, "post": [up], "base_post": [area.base(_STAND, y, 0.0)]},
         {"name": hold, "object": obj, "motion": "still", "post": [up], "base_post": bases},
     ]
     raw["relations"].append({"type": "immediacy", "from": pick, "to": hold})

@@ -1,0 +1,78 @@
+"""The plan does not depend on where the world's origin is or which way its axes point:
+a whole problem moved by a random rigid transform of the floor solves as the original does."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bmmplan.api import solve
+from bmmplan.geometry import pose_distance
+from bmmplan.problem.loading import load_problem
+from bmmplan.problem.transform import FloorTransform, moved_problem
+from bmmplan.robot.agents import Agent
+from bmmplan.robot.robot import Robot
+from bmmplan.scenarios import scenario_path
+from bmmplan.search_setup import SearchSettings
+from bmmplan.solution import solution_dict
+from bmmplan.validation import validate
+
+
+def _random_move(seed: int) -> FloorTransform:
+    rng = np.random.default_rng(seed)
+    dx, dy = rng.uniform(-4.0, 4.0, 2)
+    return FloorTransform(float(rng.uniform(-math.pi, math.pi)), float(dx), float(dy))
+
+
+def test_moving_a_problem_moves_every_pose_and_base_pose_together() -> None:
+    """The transform moves obstacles, objects, task poses, base_post and the start alike:
+    distances between any two of them are the same before and after."""
+    problem = load_problem(scenario_path("long_part"))
+    move = _random_move(7)
+    moved = moved_problem(problem, move)
+    wall, part = problem.scene.obstacles[1].pose, problem.objects[0].pose
+    wall2, part2 = moved.scene.obstacles[1].pose, moved.objects[0].pose
+    assert pose_distance(wall, part)[0] == pytest.approx(pose_distance(wall2, part2)[0])
+    assert pose_distance(wall.inverse() * part, wall2.inverse() * part2)[1] == pytest.approx(0.0, abs=1e-9)
+    before = [problem.start.base, *problem.network.task("shift_1").base_post]
+    after = [moved.start.base, *moved.network.task("shift_1").base_post]
+    for (x, y, yaw), (x2, y2, yaw2) in zip(before, after, strict=True):
+        assert math.remainder(yaw2 - yaw - move.yaw, 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
+        assert math.dist((x2, y2), (move.dx, move.dy)) == pytest.approx(math.hypot(x, y))
+
+
+@pytest.mark.parametrize(("name", "seed"), [("attach_board", 11), ("rod_from_box", 12)])
+def test_a_moved_problem_solves_with_the_same_execution_time(name: str, seed: int, robot: Robot) -> None:
+    """The scenario turned about z and shifted a few metres (everything together) solves,
+    with a valid plan whose execution time is within 10% of the original's (same seed),
+    and the base turns no more than in the original (the shortest way round)."""
+    problem = load_problem(scenario_path(name))
+    moved = moved_problem(problem, _random_move(seed))
+    costs, turns = [], []
+    for prob in (problem, moved):
+        result = solve(prob, SearchSettings(seed=0, time_limit=120), robot=robot)
+        assert result.plan is not None, result.report.lines() if result.report else result.status
+        report = validate(solution_dict(result, prob, robot, "full", 0), prob, robot=robot)
+        assert report.valid, [str(v) for v in report.violations]
+        costs.append(result.plan.cost)
+        yaw = result.plan.trajectory.positions[:, robot.indices(Agent.BASE)[2]]
+        turns.append(float(np.abs(np.diff(yaw)).sum()))
+    assert costs[1] == pytest.approx(costs[0], rel=0.10)
+    assert turns[1] <= turns[0] * 1.10 + 0.05
+
+
+def test_the_base_turns_the_short_way_across_pi(robot: Robot) -> None:
+    """attach_board turned so that the robot starts facing yaw ~ +pi and works near -pi:
+    the base never turns more than half a turn between two rests."""
+    problem = moved_problem(
+        load_problem(scenario_path("attach_board")), FloorTransform(math.pi - 0.05, 1.0, 2.0)
+    )
+    result = solve(problem, SearchSettings(seed=0, time_limit=120), robot=robot)
+    assert result.plan is not None
+    yaw = result.plan.trajectory.positions[:, robot.indices(Agent.BASE)[2]]
+    for seg in result.plan.segments:
+        t = result.plan.trajectory.times
+        inside = (t >= seg.start - 1e-9) & (t <= seg.end + 1e-9)
+        assert np.ptp(yaw[inside]) <= math.pi + 1e-6

@@ -5,7 +5,7 @@ metres, drawn from a seed), the original and the moved problem are solved with t
 same settings and seed, each plan is checked by the validator, and the ratio of
 execution times (moved / original) is written as JSON.
 
-    python benchmarks/invariance.py --scenarios attach_board,rod_from_box --seeds 3 --moves 3 --out F.json
+    python benchmarks/invariance.py --scenarios attach_board,rod_from_box --seeds 3 --moves 2 --out F.json
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenarios", default="attach_board,rod_from_box")
     parser.add_argument("--seeds", type=int, default=3)
-    parser.add_argument("--moves", type=int, default=3, help="transforms per scenario")
+    parser.add_argument("--moves", type=int, default=2, help="transforms per scenario")
     parser.add_argument("--time-limit", type=float, default=120.0)
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args()

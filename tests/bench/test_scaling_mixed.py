@@ -27,10 +27,17 @@ def test_the_same_seed_gives_the_same_network_and_another_seed_another() -> None
     assert mixed_network(MixedSettings(tasks=16, seed=4))["scene"] != a["scene"]
 
 
-@pytest.mark.parametrize("tasks", [8, 16, 32])
+@pytest.mark.parametrize("tasks", [1, 5, 8, 13])
+def test_a_network_has_exactly_the_tasks_asked_for(tasks: int) -> None:
+    """Motifs of 1 to 4 tasks add up to the size asked for, whatever the seed."""
+    for seed in range(5):
+        assert len(mixed_problem(MixedSettings(tasks=tasks, seed=seed)).network.tasks) == tasks
+
+
+@pytest.mark.parametrize("tasks", [16, 32])
 def test_every_motion_kind_and_relation_over_several_areas(tasks: int) -> None:
-    """A network has exactly the tasks asked for, every motion kind, a two-arm task,
-    every relation, and two or more work areas (three from 16 tasks) whose tables stand apart."""
+    """A network of 9 tasks or more has every motion kind, a two-arm task, every relation,
+    and three or more work areas whose tables stand apart."""
     for seed in range(5):
         problem = mixed_problem(MixedSettings(tasks=tasks, seed=seed))
         net = problem.network
@@ -38,10 +45,9 @@ def test_every_motion_kind_and_relation_over_several_areas(tasks: int) -> None:
         assert {t.motion for t in net.tasks} == set(MotionKind)
         assert any(t.agent_count == 2 for t in net.tasks)
         assert any(t.base_post for t in net.tasks if t.motion is MotionKind.STILL)
-        kinds = {r.kind for r in net.relations}
-        assert kinds >= {RelationKind.IMMEDIACY, RelationKind.CONCURRENCE}
+        assert {r.kind for r in net.relations} == set(RelationKind)
         tables = [o for o in problem.scene.obstacles if o.name.startswith("table_")]
-        assert len(tables) >= (2 if tasks == 8 else 3)
+        assert len(tables) >= 3
         for p, q in itertools.combinations(tables, 2):
             assert math.dist(p.pose.position[:2], q.pose.position[:2]) > 3.0
 

@@ -16,16 +16,18 @@ motif      tasks what
                  (concurrence)
 ``bar``    2     a rod taken with both arms: a straight two-arm lift, then a two-arm
                  free carry back onto the table (immediacy)
-``shift``  2     a pick (free) ending at a ``base_post``, then the object held still
-                 while the base steps sideways to another ``base_post`` (immediacy)
-``slide``  1     a straight-line lift (``linear``)
+``shift``  3     a pick (free) ending at a ``base_post``, the object held still while
+                 the base steps sideways to another ``base_post``, a put back (immediacy)
+``slide``  1     a straight-line slide along the table (``linear``)
 ``move``   1     a free pick and place along the table
 ``visit``  1     a pick and place through a key frame (``keyframes``)
 ========== ===== ======================================================================
 
-Motifs later in the sequence may wait for earlier ones (random precedence). Every
-network of 8 tasks or more starts with one ``wall``, ``bar`` and ``shift`` motif
-(in a random order), so that it holds every motion kind and every relation.
+A motif waits for the one before it (precedence from its last tasks to the next
+one's first) when either holds an object from one task to the next (two motifs
+holding at once could need three arms), and at random otherwise. Every network of
+9 tasks or more starts with one ``wall``, ``bar`` and ``shift`` motif (in a random
+order), so that it holds every motion kind and every relation.
 
 Extension point: a motif is a function ``(raw, name, area, slot) -> tasks`` in
 :data:`MOTIFS`; a hand-over motif (one arm passes an object to the other) is to
@@ -74,7 +76,7 @@ class MixedSettings:
         cell: distance between the centres of two work areas' cells [m].
         precedence: chance that a motif waits for the one before it.
         kinds: the motif kinds to draw from (``wall`` and the names in :data:`MOTIFS`);
-            empty: all, with ``wall``, ``bar`` and ``shift`` first from 8 tasks on.
+            empty: all, with ``wall``, ``bar`` and ``shift`` first from 9 tasks on.
         seed: seed of the layout, the motifs and the relations.
     """
 
@@ -112,8 +114,8 @@ def _tool(raw: dict[str, Any], name: str, area: Area, x: float, y: float) -> Non
 
 
 def _slide(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
-    _tool(raw, f"{name}_tool", area, -0.25, y)
-    post = area.pose(-0.25, y, _TOOL_Z + 0.15)
+    _tool(raw, f"{name}_tool", area, -0.25, y - 0.075)
+    post = area.pose(-0.25, y + 0.075, _TOOL_Z)  # slid along the table top
     raw["tasks"].append({"name": name, "object": f"{name}_tool", "motion": "linear", "post": [post]})
     return [name]
 
@@ -139,15 +141,20 @@ def _shift(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
     obj = f"{name}_tool"
     _tool(raw, obj, area, -0.35, y)  # near the edge: within reach of the base standing clear
     up = area.pose(-0.35, y, _TOOL_Z + 0.15)
-    pick, hold = f"{name}_pick", f"{name}_hold"
-    # the pick ends with the base squarely in front of the tool, the hold steps it sideways
+    pick, hold, put = f"{name}_pick", f"{name}_hold", f"{name}_put"
+    # the pick ends with the base squarely in front of the tool, the hold steps it sideways,
+    # the put lays the tool back where it was
     bases = [area.base(_STAND, y + side, 0.0) for side in (-0.2, 0.2)]
     raw["tasks"] += [
         {"name": pick, "object": obj, "post": [up], "base_post": [area.base(_STAND, y, 0.0)]},
         {"name": hold, "object": obj, "motion": "still", "post": [up], "base_post": bases},
+        {"name": put, "object": obj, "post": [area.pose(-0.35, y, _TOOL_Z)]},
     ]
-    raw["relations"].append({"type": "immediacy", "from": pick, "to": hold})
-    return [pick, hold]
+    raw["relations"] += [
+        {"type": "immediacy", "from": pick, "to": hold},
+        {"type": "immediacy", "from": hold, "to": put},
+    ]
+    return [pick, hold, put]
 
 
 def _bar(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
@@ -180,7 +187,7 @@ def _wall(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
 #: Bench motifs by name: (tasks, function); ``wall`` takes an area of its own.
 MOTIFS: dict[str, tuple[int, Motif]] = {
     "bar": (2, _bar),
-    "shift": (2, _shift),
+    "shift": (3, _shift),
     "slide": (1, _slide),
     "move": (1, _move),
     "visit": (1, _visit),
@@ -237,10 +244,22 @@ def mixed_network(settings: MixedSettings) -> dict[str, Any]:
             names = _wall(raw, f"m{k}", area, 0.0)
         else:
             names = MOTIFS[kind][1](raw, f"m{k}_{kind}", area, slots.pop())
-        if previous and rng.random() < settings.precedence:
-            raw["relations"].append({"type": "precedence", "before": previous[-1], "after": names[0]})
+        _order(raw, previous, names, rng.random() < settings.precedence)
         previous = names
     return raw
+
+
+def _order(raw: dict[str, Any], before: list[str], after: list[str], chance: bool) -> None:
+    """Make motif ``after`` wait for motif ``before`` when either holds objects from one
+    task to the next (else their arms could be needed twice in a window), or by ``chance``."""
+    handed = {(r["from"], r["to"]) for r in raw["relations"] if r["type"] == "immediacy"}
+    if not before or not (len(before) > 1 or len(after) > 1 or chance):
+        return
+    ends = [a for a in before if not any(a == f for f, _ in handed)]
+    starts = [b for b in after if not any(b == t for _, t in handed)]
+    for a in ends:
+        for b in starts:
+            raw["relations"].append({"type": "precedence", "before": a, "after": b})
 
 
 def mixed_problem(settings: MixedSettings) -> Problem:
@@ -255,9 +274,9 @@ def mixed_problem(settings: MixedSettings) -> Problem:
 
 
 def _motif_sequence(tasks: int, only: tuple[str, ...], rng: np.random.Generator) -> list[str]:
-    """Motif kinds adding up to ``tasks``: wall, bar and shift first (from 8 tasks, unless
+    """Motif kinds adding up to ``tasks``: wall, bar and shift first (from 9 tasks, unless
     ``only`` names the kinds), then random ones (of ``only`` when given)."""
-    first = [str(k) for k in rng.permutation(["wall", "bar", "shift"])] if tasks >= 8 and not only else []
+    first = [str(k) for k in rng.permutation(["wall", "bar", "shift"])] if tasks >= 9 and not only else []
     plan = first
     left = tasks - sum(_size(k) for k in plan)
     kinds = list(only) or ["wall", *MOTIFS]

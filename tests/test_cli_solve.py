@@ -39,10 +39,11 @@ def test_solve_writes_every_output(tmp_path: Path) -> None:
 
 
 def test_infeasible_problem_exits_1_with_reasons(tmp_path: Path) -> None:
-    """A drill out of every reach ends with exit 1 and says which tasks and agent sets failed why."""
+    """A drill 2.05 m up (below the bound the pre-check knows, above what the arm reaches with
+    a grasp from above) ends with exit 1 and says which tasks and agent sets failed why."""
     raw = yaml.safe_load(scenario_path("attach_board").read_text())
-    raw["objects"][1]["pose"][2] = 2.6  # the drill floats out of reach
-    raw["tasks"][1]["post"][0][2] = 2.75
+    raw["objects"][1]["pose"][2] = 2.05  # the drill floats out of reach
+    raw["tasks"][1]["post"][0][2] = 2.2
     path = tmp_path / "far.yaml"
     path.write_text(yaml.safe_dump(raw))
     # t_max far above the search's need (its five searches take seconds on an idle machine):
@@ -56,8 +57,27 @@ def test_infeasible_problem_exits_1_with_reasons(tmp_path: Path) -> None:
     assert "Traceback" not in out.output
     data = json.loads((tmp_path / "out" / "solution.json").read_text())
     assert data["status"] in ("infeasible", "timeout")
+    assert data["report"]["causes"] == []
     # numerical IK is sampled: the search tried again with fresh samples before giving up
     assert data["report"]["restarts"] == 4 and "searched 5 times" in out.output
+
+
+def test_a_pose_far_out_of_reach_is_the_reported_cause_before_any_search(tmp_path: Path) -> None:
+    """A drill 2.6 m up: exit 1 at once, the report's first line says where the pose is and
+    how far above every reach; the search does not start (no restarts)."""
+    raw = yaml.safe_load(scenario_path("attach_board").read_text())
+    raw["objects"][1]["pose"][2] = 2.6
+    raw["tasks"][1]["post"][0][2] = 2.75
+    path = tmp_path / "far.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    out = runner.invoke(app, ["solve", str(path), "--out", str(tmp_path / "out"), "--no-viz"])
+    assert out.exit_code == 1, out.output
+    data = json.loads((tmp_path / "out" / "solution.json").read_text())
+    assert data["status"] == "infeasible" and data["report"]["restarts"] == 0
+    cause = data["report"]["causes"][0]
+    assert cause.startswith("pick_tool: its pre pose(s) (2.15, -0.25, 2.60) are out of reach")
+    assert "m above the highest point any arm reaches" in cause
+    assert "cause: pick_tool" in out.output
 
 
 def test_bad_input_exits_2_with_one_message(tmp_path: Path) -> None:

@@ -129,6 +129,7 @@ def solution_dict(
             "tasks": result.report.tasks,
             "last_motion_failure": result.report.last_motion_failure,
             "restarts": result.report.restarts,
+            "causes": list(result.report.causes),
         }
     if plan is None:
         return out

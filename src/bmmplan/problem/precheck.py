@@ -151,8 +151,8 @@ def _no_grasp_left(
         return Finding(
             "grasp-collision", task.name, message, True, {"collisions": [f.details for f in collisions]}
         )
-    assert reach is not None or not collisions
-    dist, z, limit = reach if reach is not None else (0.0, 0.0, 0.0)
+    assert reach is not None  # no grasp usable and not every one collides: some are out of reach
+    dist, z, limit = reach
     side = "above the highest" if z > limit else "below the lowest"
     message = (
         f"its {end.name} pose(s) {where} are out of reach: the nearest grasp puts the gripper at "

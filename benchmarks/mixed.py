@@ -39,6 +39,8 @@ def run_one(robot: Robot, tasks: int, seed: int, limit: float) -> dict[str, Any]
         "seed": seed,
         "status": result.status.value,
         "time_s": result.first_plan_s if result.plan is not None else result.elapsed_s,
+        "search_s": result.elapsed_s,
+        "cpu_s": result.first_plan_cpu_s if result.plan is not None else result.cpu_s,
         "wall_s": time.perf_counter() - t0,
         "planner_calls": result.stats.get("planner_calls"),
         "windows": len(result.windows),
@@ -61,8 +63,9 @@ def run_one(robot: Robot, tasks: int, seed: int, limit: float) -> dict[str, Any]
 def summary(rows: list[dict[str, Any]]) -> str:
     """The Markdown table of solve rate and time per size (unsolved runs count at the limit)."""
     out = [
-        "| tasks | seeds | solved | time to first plan [s], median (min-max) | execution [s], median | not solved: why |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| tasks | seeds | solved | time to first plan [s], median (min-max) | CPU [s], median | "
+        "execution [s], median | not solved: why |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for n in sorted({r["tasks"] for r in rows}):
         mine = [r for r in rows if r["tasks"] == n]
@@ -70,9 +73,10 @@ def summary(rows: list[dict[str, Any]]) -> str:
         times = [r["time_s"] for r in mine]
         why = Counter(_why(r) for r in mine if not r["solved"])
         cost = f"{statistics.median(r['cost_s'] for r in ok):.1f}" if ok else "—"
+        cpu = statistics.median(r["cpu_s"] for r in mine)
         out.append(
             f"| {n} | {len(mine)} | {len(ok)} / {len(mine)} | {statistics.median(times):.1f} "
-            f"({min(times):.1f}-{max(times):.1f}) | {cost} | "
+            f"({min(times):.1f}-{max(times):.1f}) | {cpu:.1f} | {cost} | "
             + (", ".join(f"{k}: {v}" for k, v in why.most_common()) or "—")
             + " |"
         )

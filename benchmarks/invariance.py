@@ -6,11 +6,13 @@ same settings and seed, each plan is checked by the validator, and the ratio of
 execution times (moved / original) is written as JSON.
 
     python benchmarks/invariance.py --scenarios attach_board,rod_from_box --seeds 3 --moves 2 --out F.json
+    python benchmarks/invariance.py --counts ...    # budgets in checks only: the same on a busy machine
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import statistics
@@ -29,8 +31,20 @@ from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
 
 
-def _run(problem, robot: Robot, seed: int, limit: float) -> dict:
-    result = solve(problem, SearchSettings(seed=seed, time_limit=limit), robot=robot)
+def count_budgets(seed: int, limit: float) -> SearchSettings:
+    """Settings whose planners stop on their budgets in collision checks and IK iterations
+    only: the time backstops (3 s per agent for a transit, 1 s for a followed path) far
+    above them, so that the same problem gives the same plan however busy the machine is."""
+    base = SearchSettings(seed=seed, time_limit=limit)
+    motion = dataclasses.replace(base.motion, p2p=dataclasses.replace(base.motion.p2p, time_per_agent=60.0))
+    constrained = dataclasses.replace(base.spatial.constrained, time_per_agent=60.0)
+    spatial = dataclasses.replace(base.spatial, constrained=constrained)
+    return dataclasses.replace(base, motion=motion, spatial=spatial)
+
+
+def _run(problem, robot: Robot, seed: int, limit: float, counts: bool) -> dict:
+    settings = count_budgets(seed, limit) if counts else SearchSettings(seed=seed, time_limit=limit)
+    result = solve(problem, settings, robot=robot)
     if result.plan is None:
         return {"solved": False, "valid": False, "cost_s": None, "time_s": result.elapsed_s}
     report = validate(solution_dict(result, problem, robot, "full", seed), problem, robot=robot)
@@ -51,6 +65,9 @@ def main() -> None:
     parser.add_argument("--moves", type=int, default=2, help="transforms per scenario")
     parser.add_argument("--time-limit", type=float, default=120.0)
     parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument(
+        "--counts", action="store_true", help="budgets in checks only, no time backstops (load-proof)"
+    )
     args = parser.parse_args()
     robot = Robot.builtin()
     rng = np.random.default_rng(2026)
@@ -62,9 +79,9 @@ def main() -> None:
             for _ in range(args.moves)
         ]
         for seed in range(args.seeds):
-            original = _run(problem, robot, seed, args.time_limit)
+            original = _run(problem, robot, seed, args.time_limit, args.counts)
             for move in moves:
-                moved = _run(moved_problem(problem, move), robot, seed, args.time_limit)
+                moved = _run(moved_problem(problem, move), robot, seed, args.time_limit, args.counts)
                 ratio = (
                     moved["cost_s"] / original["cost_s"] if moved["solved"] and original["solved"] else None
                 )

@@ -3,6 +3,7 @@ a whole problem moved by a random rigid transform of the floor solves as the ori
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -18,6 +19,17 @@ from bmmplan.scenarios import scenario_path
 from bmmplan.search_setup import SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
+
+
+def _count_budgets() -> SearchSettings:
+    """Planners that stop on their budgets in checks and iterations only (the time backstops
+    far above them), so that a busy machine cannot change the plan; t_max far above need."""
+    base = SearchSettings(seed=0, time_limit=900)
+    motion = dataclasses.replace(base.motion, p2p=dataclasses.replace(base.motion.p2p, time_per_agent=120.0))
+    spatial = dataclasses.replace(
+        base.spatial, constrained=dataclasses.replace(base.spatial.constrained, time_per_agent=120.0)
+    )
+    return dataclasses.replace(base, motion=motion, spatial=spatial)
 
 
 def _random_move(seed: int) -> FloorTransform:
@@ -52,7 +64,7 @@ def test_a_moved_problem_solves_with_the_same_execution_time(name: str, seed: in
     moved = moved_problem(problem, _random_move(seed))
     costs, turns = [], []
     for prob in (problem, moved):
-        result = solve(prob, SearchSettings(seed=0, time_limit=120), robot=robot)
+        result = solve(prob, _count_budgets(), robot=robot)
         assert result.plan is not None, result.report.lines() if result.report else result.status
         report = validate(solution_dict(result, prob, robot, "full", 0), prob, robot=robot)
         assert report.valid, [str(v) for v in report.violations]
@@ -69,7 +81,7 @@ def test_the_base_turns_the_short_way_across_pi(robot: Robot) -> None:
     problem = moved_problem(
         load_problem(scenario_path("attach_board")), FloorTransform(math.pi - 0.05, 1.0, 2.0)
     )
-    result = solve(problem, SearchSettings(seed=0, time_limit=120), robot=robot)
+    result = solve(problem, _count_budgets(), robot=robot)
     assert result.plan is not None
     yaw = result.plan.trajectory.positions[:, robot.indices(Agent.BASE)[2]]
     for seg in result.plan.segments:

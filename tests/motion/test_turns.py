@@ -17,7 +17,7 @@ from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot
 from bmmplan.robot.scene import Box, Obstacle, Scene
 
-FAST = P2PSettings(time_per_agent=2.0)
+FAST = P2PSettings(time_per_agent=60.0, checks_per_agent=40_000)  # a budget in checks: load-proof
 
 
 def _yaw(robot: Robot) -> int:

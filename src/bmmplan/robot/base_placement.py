@@ -49,7 +49,7 @@ def base_candidates(
         targets: world pose per end effector.
         rng: random generator.
         n: number of candidates.
-        heading: the base's yaw now [rad]: random fill-ups are drawn relative to it.
+        heading: the base's yaw now [rad]: random yaws are drawn relative to it.
 
     Returns:
         Shape (n, 3): x [m], y [m], yaw [rad].
@@ -58,7 +58,7 @@ def base_candidates(
     pool = np.zeros((0, 3))
     if mapped:
         first = mapped[0]
-        pool = inverse_map(robot, arm_maps[first]).candidates(targets[first], rng, 4 * n)
+        pool = inverse_map(robot, arm_maps[first]).candidates(targets[first], rng, 4 * n, heading)
     if len(pool):
         score = np.ones(len(pool))
         for arm in mapped:

@@ -82,8 +82,15 @@ class InverseMap:
         order = np.argsort(centres[:, 2], kind="stable")
         return InverseMap(robot, cap, centres[order], approach[order], cap.index[voxel][order] ** 2)
 
-    def candidates(self, target: pin.SE3, rng: np.random.Generator, n: int) -> FloatArray:
-        """Up to ``n`` base poses (x, y, yaw), shape (k, 3), that put ``target`` in a kept cell."""
+    def candidates(
+        self, target: pin.SE3, rng: np.random.Generator, n: int, heading: float = 0.0
+    ) -> FloatArray:
+        """Up to ``n`` base poses (x, y, yaw), shape (k, 3), that put ``target`` in a kept cell.
+
+        For a vertical approach (any yaw will do) the yaw is drawn relative to
+        ``heading`` [rad], the base's yaw now, so that the same draws give the same
+        poses relative to the robot wherever the world's axes point.
+        """
         p, u = np.asarray(target.translation), np.asarray(target.rotation[:, 2])
         lo, hi = np.searchsorted(self.heights, [p[2] - self.height_tolerance, p[2] + self.height_tolerance])
         approach = self.approach[lo:hi]
@@ -95,7 +102,7 @@ class InverseMap:
         pick = rng.choice(rows, size=min(n, len(rows)), replace=False, p=weight / weight.sum())
         cell_az = np.arctan2(self.approach[pick, 1], self.approach[pick, 0])
         if np.hypot(u[0], u[1]) < 1e-6:  # a vertical approach: any yaw
-            yaw = rng.uniform(-math.pi, math.pi, len(pick))
+            yaw = heading + rng.uniform(-math.pi, math.pi, len(pick))
         else:
             yaw = math.atan2(u[1], u[0]) - cell_az
         yaw = np.mod(yaw + math.pi, 2.0 * math.pi) - math.pi

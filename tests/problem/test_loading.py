@@ -201,7 +201,7 @@ def test_start_configuration(robot: Robot) -> None:
             "start.right[1]",
             "joint right_joint_2 = 3 is outside its limits",
         ),
-        ({"base": [0.0, 0.0, 4.0]}, "start.base[2]", "joint base_yaw = 4 is outside its limits"),
+        ({"base": [150.0, 0.0, 0.0]}, "start.base[0]", "joint base_x = 150 is outside its limits"),
     ],
 )
 def test_start_that_does_not_fit_the_robot(robot: Robot, start: Raw, field: str, message: str) -> None:
@@ -210,6 +210,11 @@ def test_start_that_does_not_fit_the_robot(robot: Robot, start: Raw, field: str,
     with pytest.raises(ProblemError, match=message) as info:
         check_against_robot(p, robot)
     assert info.value.field == field
+
+
+def test_a_start_yaw_past_pi_fits_a_base_that_turns_without_stop(robot: Robot) -> None:
+    """The base's yaw has no stop: a start yaw of 4 rad (past pi) is accepted."""
+    check_against_robot(problem_from_dict(minimal(start={"base": [0.0, 0.0, 4.0]}), "start.yaml"), robot)
 
 
 def test_contacts_may_name_robot_links(robot: Robot) -> None:

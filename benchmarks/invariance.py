@@ -30,6 +30,9 @@ from bmmplan.search_setup import SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
 
+#: attach_board turned a quarter turn and shifted: the robot then works facing yaw ~ +-pi
+QUARTER_TURN = FloorTransform(math.pi / 2, 3.0, -2.0)
+
 
 def count_budgets(seed: int, limit: float) -> SearchSettings:
     """Settings whose planners stop on their budgets in collision checks and IK iterations
@@ -66,6 +69,9 @@ def main() -> None:
     parser.add_argument("--time-limit", type=float, default=120.0)
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument(
+        "--quarter-turn", action="store_true", help="also the move of issue 18: 90 degrees, (3, -2) m"
+    )
+    parser.add_argument(
         "--counts", action="store_true", help="budgets in checks only, no time backstops (load-proof)"
     )
     args = parser.parse_args()
@@ -74,7 +80,8 @@ def main() -> None:
     rows = []
     for name in args.scenarios.split(","):
         problem = load_problem(scenario_path(name))
-        moves = [
+        moves = [QUARTER_TURN] if args.quarter_turn else []
+        moves += [
             FloorTransform(float(rng.uniform(-math.pi, math.pi)), *map(float, rng.uniform(-4.0, 4.0, 2)))
             for _ in range(args.moves)
         ]

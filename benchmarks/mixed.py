@@ -8,6 +8,7 @@ size for each seed, and each run is appended to ``DIR/mixed.jsonl`` as it ends, 
 that a run cut short still leaves every size measured on the seeds it reached::
 
     nice -n 10 python benchmarks/mixed.py --sizes 8,16,32 --seeds 20 --time-limit 60 --out DIR
+    nice -n 10 python benchmarks/mixed.py --counts ...     # planners on budgets in checks only
     python benchmarks/mixed.py --summary DIR/mixed.jsonl     # the table of a (partial) run
 """
 
@@ -27,13 +28,15 @@ from bmmplan.robot.robot import Robot
 from bmmplan.search_setup import SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
+from invariance import count_budgets  # benchmarks/invariance.py, beside this script
 
 
-def run_one(robot: Robot, tasks: int, seed: int, limit: float) -> dict[str, Any]:
-    """One generated network solved and validated."""
+def run_one(robot: Robot, tasks: int, seed: int, limit: float, counts: bool = False) -> dict[str, Any]:
+    """One generated network solved and validated (``counts``: planners on budgets in checks only)."""
     problem = mixed_problem(MixedSettings(tasks=tasks, seed=seed))
     t0 = time.perf_counter()
-    result = solve(problem, SearchSettings(seed=0, time_limit=limit), robot=robot)
+    settings = count_budgets(0, limit) if counts else SearchSettings(seed=0, time_limit=limit)
+    result = solve(problem, settings, robot=robot)
     row: dict[str, Any] = {
         "tasks": tasks,
         "seed": seed,
@@ -99,10 +102,16 @@ def main() -> None:
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--time-limit", type=float, default=60.0)
     parser.add_argument("--out", type=Path, default=Path("bmmplan-mixed"))
-    parser.add_argument("--summary", type=Path, help="print the table of a mixed.jsonl and stop")
+    parser.add_argument(
+        "--summary", type=Path, nargs="+", help="print the table of mixed.jsonl files and stop"
+    )
+    parser.add_argument(
+        "--counts", action="store_true", help="budgets in checks only, no time backstops (load-proof)"
+    )
     args = parser.parse_args()
     if args.summary:
-        print(summary([json.loads(line) for line in args.summary.read_text().splitlines() if line.strip()]))
+        rows = [json.loads(line) for f in args.summary for line in f.read_text().splitlines() if line.strip()]
+        print(summary(rows))
         return
     robot = Robot.builtin()
     args.out.mkdir(parents=True, exist_ok=True)
@@ -110,7 +119,7 @@ def main() -> None:
     rows = []
     for seed in range(args.first_seed, args.first_seed + args.seeds):
         for n in (int(s) for s in args.sizes.split(",")):
-            row = run_one(robot, n, seed, args.time_limit)
+            row = run_one(robot, n, seed, args.time_limit, args.counts)
             rows.append(row)
             with path.open("a") as f:
                 f.write(json.dumps(row) + "\n")

@@ -55,13 +55,22 @@ def test_moving_a_problem_moves_every_pose_and_base_pose_together() -> None:
         assert math.dist((x2, y2), (move.dx, move.dy)) == pytest.approx(math.hypot(x, y))
 
 
-@pytest.mark.parametrize(("name", "seed"), [("attach_board", 11), ("rod_from_box", 12)])
-def test_a_moved_problem_solves_with_the_same_execution_time(name: str, seed: int, robot: Robot) -> None:
+QUARTER_TURN = FloorTransform(math.pi / 2, 3.0, -2.0)  # issue 18's case: the robot then works facing yaw ~ pi
+
+
+@pytest.mark.parametrize(
+    ("name", "move", "tolerance"),
+    [("attach_board", QUARTER_TURN, 0.01), ("rod_from_box", _random_move(12), 0.10)],
+)
+def test_a_moved_problem_solves_with_the_same_execution_time(
+    name: str, move: FloorTransform, tolerance: float, robot: Robot
+) -> None:
     """The scenario turned about z and shifted a few metres (everything together) solves,
     with a valid plan whose execution time is within 10% of the original's (same seed),
-    and the base turns no more than in the original (the shortest way round)."""
+    and the base turns no more than in the original (the shortest way round). A quarter
+    turn maps the base's x and y velocity limits onto each other: the same plan, to 1%."""
     problem = load_problem(scenario_path(name))
-    moved = moved_problem(problem, _random_move(seed))
+    moved = moved_problem(problem, move)
     costs, turns = [], []
     for prob in (problem, moved):
         result = solve(prob, _count_budgets(), robot=robot)
@@ -71,7 +80,7 @@ def test_a_moved_problem_solves_with_the_same_execution_time(name: str, seed: in
         costs.append(result.plan.cost)
         yaw = result.plan.trajectory.positions[:, robot.indices(Agent.BASE)[2]]
         turns.append(float(np.abs(np.diff(yaw)).sum()))
-    assert costs[1] == pytest.approx(costs[0], rel=0.10)
+    assert costs[1] == pytest.approx(costs[0], rel=tolerance)
     assert turns[1] <= turns[0] * 1.10 + 0.05
 
 

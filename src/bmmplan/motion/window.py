@@ -25,9 +25,10 @@ from typing import Protocol
 import numpy as np
 
 from bmmplan.geometry import FloatArray
+from bmmplan.motion.base_frame import base_box
 from bmmplan.motion.goals import GoalStatus, KeyFrameSource, sample_goal
 from bmmplan.motion.lifted import LiftedEnds, plan_p2p_or_lifted
-from bmmplan.motion.p2p import P2PSettings, base_box
+from bmmplan.motion.p2p import P2PSettings
 from bmmplan.motion.segments import FailureKind, MotionFailure, Segment, SegmentKind, WindowPlan
 from bmmplan.motion.timing import TimingMethod, TimingSettings, time_parameterize
 from bmmplan.paths.result import MotionResult, MotionStatus, Trajectory, invalid_step, thinned

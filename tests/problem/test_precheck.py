@@ -100,3 +100,15 @@ def test_a_concurrence_that_needs_the_only_arm_twice_is_named(
     assert [f.check for f in fatal] == ["concurrence"]
     assert "hold_part contains attach_part" in fatal[0].message and "relations[2]" in fatal[0].message
     assert "only by left" in fatal[0].message
+
+
+def test_a_post_pose_7_mm_inside_the_wall_is_named(board_data: dict[str, Any], robot: Robot) -> None:
+    """The board held 1 cm closer to the wall goes 7 mm into it: a fatal finding names
+    hold_part, the pose, the board and the wall."""
+    data = _changed(board_data)
+    _item(data["tasks"], "hold_part")["post"] = [[1.5, 1.997, 1.05, 1.570796, 0.0, 0.0]]
+    fatal = [f for f in precheck(problem_from_dict(data, "<in the wall>"), robot) if f.fatal]
+    inside = [f for f in fatal if f.check == "object-collision"]
+    assert len(inside) == 1 and inside[0].task == "hold_part"
+    assert inside[0].details["pair"] == ["board", "wall"]
+    assert "7 mm inside wall" in inside[0].message and "post pose 0 (1.50, 2.00, 1.05)" in inside[0].message

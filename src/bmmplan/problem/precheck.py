@@ -9,6 +9,9 @@ cause. These checks name the cause, before any search:
   initial pose when it is the object's first task and has none, and its ``post``
   poses). One such grasp is a warning; when every grasp collides at every pose of
   one end, the task cannot be done.
+- ``object-collision``: a ``pre`` or ``post`` pose puts the object itself inside an
+  obstacle (more than 1 mm: resting on a support is fine); fatal when every pose of
+  one end does.
 - ``out-of-reach``: every grasp at every pose of one end of a task puts the
   gripper higher or lower than any arm reaches, with the base anywhere (a bound:
   the arm's links laid end to end from its shoulder).
@@ -21,6 +24,7 @@ fatal ones first.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import logging
 from dataclasses import dataclass, field
@@ -47,7 +51,7 @@ class Finding:
     """One problem found before the search.
 
     Attributes:
-        check: ``grasp-collision``, ``out-of-reach`` or ``concurrence``.
+        check: ``object-collision``, ``grasp-collision``, ``out-of-reach`` or ``concurrence``.
         task: the task it is about.
         message: what is wrong, for a person to read.
         fatal: the task (so the problem) cannot be done.
@@ -84,11 +88,28 @@ def precheck(problem: Problem, robot: Robot) -> tuple[Finding, ...]:
         initial = (obj.pose,) if not task.pre and first_task[obj.name] == task.name else ()
         for end in (_End("pre", task.pre or initial), _End("post", task.post)):
             if end.poses:
+                out += _object_findings(problem, task, obj, end)
                 out += _grasp_findings(problem, task, obj, end, grippers)
     out += _concurrence_findings(problem)
     for f in out:
         logger.log(logging.WARNING if f.fatal else logging.INFO, "pre-check: %s", f)
     return tuple(sorted(out, key=lambda f: not f.fatal))
+
+
+def _object_findings(problem: Problem, task: TaskSpec, obj: ObjectSpec, end: _End) -> list[Finding]:
+    """Poses of ``end`` that put the object itself inside an obstacle; fatal when all do."""
+    geom = obj.shape.to_coal()
+    out = []
+    for k, pose in enumerate(end.poses):
+        se3 = pose.to_se3()
+        hit = deepest_obstacle(obj.name, geom, coal.Transform3s(se3.rotation, se3.translation), problem)
+        if hit is not None:
+            message = f"its {end.name} pose {k} ({_xyz(pose)}) puts {obj.name} {1000 * hit[1]:.0f} mm inside {hit[0]}"
+            details = {"end": end.name, "pose": k, "pair": [obj.name, hit[0]], "depth": hit[1]}
+            out.append(Finding("object-collision", task.name, message, details=details))
+    if out and len(out) == len(end.poses):
+        return [dataclasses.replace(f, fatal=True) for f in out]
+    return out
 
 
 def _grasp_findings(
@@ -232,16 +253,28 @@ class _Grippers:
         for link, geom, rel in self.parts[arm]:
             placed = world * rel
             t_link = coal.Transform3s(placed.rotation, placed.translation)
-            for obs in problem.scene.obstacles:
-                if frozenset((link, obs.name)) in problem.scene.allowed_contacts:
-                    continue
-                o = obs.pose.to_se3()
-                t_obs = coal.Transform3s(o.rotation, o.translation)
-                res = coal.DistanceResult()
-                d = coal.distance(geom, t_link, obs.shape.to_coal(), t_obs, coal.DistanceRequest(), res)
-                if d < -PENETRATION and (worst is None or -d > worst[2]):
-                    worst = (link, obs.name, -d)
+            hit = deepest_obstacle(link, geom, t_link, problem)
+            if hit is not None and (worst is None or hit[1] > worst[2]):
+                worst = (link, *hit)
         return worst
+
+
+def deepest_obstacle(
+    name: str, geom: coal.CollisionGeometry, placed: coal.Transform3s, problem: Problem
+) -> tuple[str, float] | None:
+    """(obstacle, depth [m]) of the obstacle that body ``name`` at ``placed`` goes deepest
+    into (deeper than :data:`PENETRATION`, an allowed contact aside), else None."""
+    worst: tuple[str, float] | None = None
+    for obs in problem.scene.obstacles:
+        if frozenset((name, obs.name)) in problem.scene.allowed_contacts:
+            continue
+        o = obs.pose.to_se3()
+        t_obs = coal.Transform3s(o.rotation, o.translation)
+        res = coal.DistanceResult()
+        d = coal.distance(geom, placed, obs.shape.to_coal(), t_obs, coal.DistanceRequest(), res)
+        if d < -PENETRATION and (worst is None or -d > worst[1]):
+            worst = (obs.name, -d)
+    return worst
 
 
 def _height_reach(robot: Robot, arm: Agent, q: np.ndarray, data: pin.Data) -> tuple[float, float]:

@@ -101,7 +101,11 @@ class Plan:
 
     @staticmethod
     def build(
-        problem: Problem, branches: list[tuple[Node, ...]], windows: list[WindowPlan], q_start: FloatArray
+        problem: Problem,
+        branches: list[tuple[Node, ...]],
+        windows: list[WindowPlan],
+        q_start: FloatArray,
+        turns: np.ndarray | None = None,
     ) -> Plan:
         """Lay the windows' segments end to end and derive the schedule.
 
@@ -110,14 +114,21 @@ class Plan:
             branches: each window's branch, in window order.
             windows: each window's motion, in window order.
             q_start: the robot's start configuration, shape (nq,).
+            turns: which joints turn without stop, shape (nq,) bools: a segment
+                that starts whole turns from where the previous one ended (a motion
+                planned the shortest way round ends at an equivalent of its goal)
+                is shifted by those turns, so that the trajectory is continuous.
         """
         placed: list[TimedSegment] = []
-        t = 0.0
+        t, at = 0.0, np.asarray(q_start, dtype=float)
         for w, wp in enumerate(windows):
             for seg in wp.segments:
+                seg = _continued(seg, at, turns)
                 placed.append(TimedSegment(seg, t, w))
                 t += seg.trajectory.duration
-        trajectory = _join([p.segment.trajectory for p in placed]) if placed else hold(q_start, 0.0)
+                at = seg.trajectory.positions[-1]
+        parts = [p.segment.trajectory for p in placed]
+        trajectory = _join(parts) if placed else hold(q_start, 0.0)
         assigned = []
         # the arms that gripped, as the motion layer ran each task (without spatial
         # checks, the motion layer itself chose them)
@@ -151,6 +162,20 @@ def records_of(
             end = max([r.end] + [records[e].end for e in embedded if e in records])
             records[name] = replace(r, end=end)
     return tuple(sorted(records.values(), key=lambda r: (r.start, r.window)))
+
+
+def _continued(seg: Segment, at: FloatArray, turns: np.ndarray | None) -> Segment:
+    """``seg`` shifted by whole turns on the ``turns`` joints so that it starts at ``at``
+    (a motion planned the shortest way round ends at an equivalent of its goal, and
+    the next segment starts from the goal itself)."""
+    if turns is None or seg.trajectory.positions.shape[0] == 0:
+        return seg
+    gap = seg.trajectory.positions[0] - at
+    shift = np.where(turns, -2.0 * np.pi * np.round(gap / (2.0 * np.pi)), 0.0)
+    if not shift.any():
+        return seg
+    traj = seg.trajectory
+    return replace(seg, trajectory=replace(traj, positions=traj.positions + shift))
 
 
 def _join(parts: list[Trajectory]) -> Trajectory:

@@ -39,6 +39,7 @@ from bmmplan.motion.window import WindowPlan
 from bmmplan.parallel import compact
 from bmmplan.plan import Plan
 from bmmplan.problem.model import Problem
+from bmmplan.problem.precheck import precheck
 from bmmplan.problem.windows import temporal_windows
 from bmmplan.robot.robot import Robot
 from bmmplan.search_result import (
@@ -146,11 +147,14 @@ class TwoLayerSearch:
         self.restarts = 0
         self._last_failure = ""
         self._window_cache: dict[bytes, WindowPlan] = {}
+        self.findings = precheck(problem, robot)
 
     def run(self) -> SearchResult:
         """Search until a plan is found and improved, the trees are exhausted or time runs out."""
         loop = _Loop.start(len(self.windows), self.settings.time_limit)
-        while self._step(loop):
+        # when the pre-check names a cause, no search can succeed: the loop's status stays infeasible
+        searching = not any(f.fatal for f in self.findings)
+        while searching and self._step(loop):
             pass
         return self._result(loop, time.perf_counter() - loop.t0)
 
@@ -311,7 +315,9 @@ class TwoLayerSearch:
         report = (
             None
             if loop.best is not None
-            else infeasibility_report(parts.trees_built, self._last_failure, self.restarts)
+            else infeasibility_report(
+                parts.trees_built, self._last_failure, self.restarts, tuple(map(str, self.findings))
+            )
         )
         return SearchResult(
             status,
@@ -371,7 +377,7 @@ class TwoLayerSearch:
             if time.perf_counter() > deadline:
                 return _MotionFailure(j, None, "the search's time limit was reached")
         assert parts.motion_start.q is not None
-        plan = Plan.build(self.problem, branches, plans, parts.motion_start.q)
+        plan = Plan.build(self.problem, branches, plans, parts.motion_start.q, self.robot.wrapping)
         if not self.settings.parallel:
             return plan
         return compact(plan, self.problem, self.robot, plan.trajectory.start)

@@ -35,6 +35,7 @@ def base_candidates(
     targets: Mapping[Agent, pin.SE3],
     rng: np.random.Generator,
     n: int,
+    heading: float = 0.0,
 ) -> FloatArray:
     """Base poses (x, y, yaw) likely to let the arms reach their targets, best first.
 
@@ -49,6 +50,7 @@ def base_candidates(
         targets: world pose per end effector.
         rng: random generator.
         n: number of candidates.
+        heading: the base's yaw now [rad]: random yaws are drawn relative to it.
 
     Returns:
         Shape (n, 3): x [m], y [m], yaw [rad].
@@ -57,7 +59,7 @@ def base_candidates(
     pool = np.zeros((0, 3))
     if mapped:
         first = mapped[0]
-        pool = inverse_map(robot, arm_maps[first]).candidates(targets[first], rng, 4 * n)
+        pool = inverse_map(robot, arm_maps[first]).candidates(targets[first], rng, 4 * n, heading)
     if len(pool):
         score = np.ones(len(pool))
         for arm in mapped:
@@ -65,7 +67,7 @@ def base_candidates(
             score *= np.where(reachable, 0.5 + index, 0.0)
         pool = pool[np.argsort(-score, kind="stable")][:n]
     if len(pool) < n:
-        pool = np.vstack([pool, RandomSeeds(robot).bases(targets, rng, n - len(pool))])
+        pool = np.vstack([pool, RandomSeeds(robot).bases(targets, rng, n - len(pool), heading)])
     return pool
 
 
@@ -123,9 +125,10 @@ class MapSeeds:
             return out
         robot = self.robot
         base = list(robot.indices(Agent.BASE))
+        heading = float(np.asarray(q_start)[base[2]])
         # of the 2n best candidates by reach, the n quickest to reach, quickest first
         pool = np.tile(np.asarray(q_start, dtype=float), (2 * n, 1))
-        pool[:, base] = base_candidates(robot, self.arm_maps, targets, rng, 2 * n)
+        pool[:, base] = base_candidates(robot, self.arm_maps, targets, rng, 2 * n, heading)
         out[:, base] = pool[np.argsort(travel_times(robot, q_start, pool), kind="stable")[:n]][:, base]
         for k in range(n):
             for arm, target in targets.items():

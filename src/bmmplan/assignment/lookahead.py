@@ -27,6 +27,8 @@ from bmmplan.world.keyframes import KeyFrames
 from bmmplan.world.state import WorldState, grip_targets
 from bmmplan.world.transition import holding_state
 
+GRASP_APART = 0.05  # [m] grasps closer than this share one place on the object
+
 T = TypeVar("T")
 
 
@@ -98,11 +100,14 @@ class LookAhead:
             )
         succ = net.immediate_successor(task.name)
         if succ is not None and net.task(succ).agent_count > len(holding):
-            obj = self.problem.object(task.object)
             needs.append(
                 (
                     free,
-                    [(kf.post_pose * g.object_to_ee).to_se3() for arm in free for g in obj.grasps_for(arm)],
+                    [
+                        (kf.post_pose * g.object_to_ee).to_se3()
+                        for arm in free
+                        for g in self._free_grasps(task, kf, arm)
+                    ],
                 )
             )
         return all(
@@ -126,11 +131,21 @@ class LookAhead:
                     return {arm: (emb.post[0] * g.object_to_ee).to_se3()}
         succ = net.immediate_successor(task.name)
         if succ is not None and net.task(succ).agent_count > len(holding):
-            obj = self.problem.object(task.object)
             for arm in free:
-                for g in obj.grasps_for(arm):
+                for g in self._free_grasps(task, kf, arm):
                     return {arm: ((at or kf.post_pose) * g.object_to_ee).to_se3()}
         return {}
+
+    def _free_grasps(self, task: TaskSpec, kf: KeyFrames, arm: Agent) -> list[Grasp]:
+        """The grasps of ``task``'s object that ``arm`` may take beside the grips it is held by:
+        a two-arm task holds its object in two places, so a grasp within ``GRASP_APART`` of a
+        held one (the same grasp, or it turned about its approach) is not the other arm's."""
+        held = [np.asarray(g.object_to_ee.position) for _, g in kf.grips]
+        return [
+            g
+            for g in self.problem.object(task.object).grasps_for(arm)
+            if all(np.linalg.norm(np.asarray(g.object_to_ee.position) - h) >= GRASP_APART for h in held)
+        ]
 
     def names(self, task: TaskSpec) -> str:
         """What comes next after ``task``: its embedded tasks and its immediate successor."""

@@ -36,12 +36,17 @@ from bmmplan.bench.runner import BenchResult, Outcome, RunRecord
 
 FORMAT = "bmmplan-bench/1"
 
-# The paper's Table II [s] (MATLAB, Intel Xeon 3.5 GHz): with / without spatial checks and caching.
+# The paper's Table II [s] (MATLAB, Intel Xeon 3.5 GHz): with / without spatial checks and caching,
+# by the scenario of each set that stands for the paper's task (tutorial and paper-grade).
 PAPER: dict[str, dict[str, Any]] = {
     "long_part": {"task": "Task 1", "with_s": 32.3, "without_s": 479.7},
     "rod_from_box": {"task": "Task 2", "with_s": 15.3, "without_s": 257.5},
     "box_assembly": {"task": "Task 3", "with_s": 71.9, "without_s": 921.3},
     "attach_board": {"task": "Fig. 1 example", "with_s": None, "without_s": None},
+    "task1_long_part": {"task": "Task 1", "with_s": 32.3, "without_s": 479.7},
+    "task2_rod_from_box": {"task": "Task 2", "with_s": 15.3, "without_s": 257.5},
+    "task3_box_assembly": {"task": "Task 3", "with_s": 71.9, "without_s": 921.3},
+    "fig1_attach_board": {"task": "Fig. 1 example", "with_s": None, "without_s": None},
 }
 PAPER_SAVING_TEXT = 0.86  # "about 86% lower" in the paper's text
 
@@ -117,7 +122,8 @@ def overall(ratios: dict[str, Any]) -> dict[str, Any]:
     times = [r["full/baseline"]["time"] for r in ratios.values() if "full/baseline" in r]
     known = [t["value"] for t in times if t["value"] is not None]
     censored = any(t["bound"] == "upper" for t in times if t["value"] is not None)
-    paper = [p["with_s"] / p["without_s"] for p in PAPER.values() if p["with_s"] is not None]
+    tasks = {p["task"]: p for p in PAPER.values() if p["with_s"] is not None}  # each paper task once
+    paper = [p["with_s"] / p["without_s"] for p in tasks.values()]
     return {
         "mean_saving": 1 - sum(known) / len(known) if known else None,
         "mean_saving_bound": "lower" if censored else "exact",

@@ -1,0 +1,117 @@
+"""The paper-grade scenarios: realistic scenes, no hints, and a motion failure that caching recovers from."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from bmmplan.api import solve
+from bmmplan.motion.window import MotionSettings, WindowPlan
+from bmmplan.problem.loading import load_problem
+from bmmplan.problem.model import Problem, RelationKind
+from bmmplan.problem.windows import temporal_windows, window_of
+from bmmplan.robot.robot import Robot
+from bmmplan.scenarios import scenario_description, scenario_names, scenario_path
+from bmmplan.search import TwoLayerSearch
+from bmmplan.search_setup import SearchSettings
+from bmmplan.solution import solution_dict
+from bmmplan.validation import validate
+from bmmplan.world.state import WorldState
+
+# name: (subtasks, a seed outside the benchmark's 0-2 that solves)
+PAPER_GRADE = {
+    "fig1_attach_board": (4, 6),
+    "task1_long_part": (8, 5),
+    "task2_rod_from_box": (5, 5),
+    "task3_box_assembly": (12, 5),
+}
+# the scenario and seed whose full-mode search meets a real motion failure in a later window
+CACHING_CASE = ("task3_box_assembly", 7)
+REACH = 1.6  # [m] an obstacle within this of an object's pose (in the floor plane) is near the work
+
+
+def _work_points(problem: Problem) -> list[np.ndarray]:
+    points = [np.asarray(o.pose.position[:2]) for o in problem.objects]
+    for task in problem.network.tasks:
+        points += [np.asarray(p.position[:2]) for p in (*task.post, *task.keyframes)]
+    return points
+
+
+@pytest.mark.parametrize("name", sorted(PAPER_GRADE))
+def test_a_paper_grade_scenario_has_a_workshop_and_no_hints(name: str) -> None:
+    """The paper's subtasks; ten or more obstacles near the work; every grasp for either arm;
+    a description; base goals only where the base must move while an object is held still."""
+    problem = load_problem(scenario_path(name))
+    assert name in scenario_names() and scenario_description(name)
+    assert len(problem.network.tasks) == PAPER_GRADE[name][0]
+    work = _work_points(problem)
+    near = [
+        ob.name
+        for ob in problem.scene.obstacles
+        if min(float(np.linalg.norm(np.asarray(ob.pose.position[:2]) - p)) for p in work) <= REACH
+    ]
+    assert len(near) >= 10, near
+    assert all(g.arm is None for ob in problem.objects for g in ob.grasps)
+    for task in problem.network.tasks:
+        if task.base_post:
+            assert task.hold, f"{task.name} tells the robot where to stand"
+
+
+def test_task3_keeps_twelve_subtasks_with_a_strike_while_holding() -> None:
+    """Task 3 hammers while the other arm holds the part down: a concurrence of two one-arm tasks."""
+    net = load_problem(scenario_path("task3_box_assembly")).network
+    pairs = [(r.first, r.second) for r in net.relations if r.kind is RelationKind.CONCURRENCE]
+    assert pairs == [("hold_part", "strike")]
+    assert net.task("hold_part").hold and net.task("strike").object == "hammer"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(PAPER_GRADE))
+def test_a_paper_grade_scenario_solves_with_a_valid_plan(name: str, robot: Robot) -> None:
+    """Full mode plans every task, and the independent validator finds nothing wrong."""
+    problem = load_problem(scenario_path(name))
+    seed = PAPER_GRADE[name][1]
+    result = solve(problem, SearchSettings(seed=seed, time_limit=300), robot=robot)
+    assert result.plan is not None, result.report.lines() if result.report else result.status
+    assert set(result.plan.assignment()) == set(problem.network.names)
+    report = validate(solution_dict(result, problem, robot, "full", seed), problem, robot=robot)
+    assert report.valid, [str(v) for v in report.violations]
+
+
+def _deterministic(seed: int) -> SearchSettings:
+    """Full mode whose point-to-point budget is its collision checks, not a busy machine's clock."""
+    motion = MotionSettings()
+    return SearchSettings(
+        seed=seed, time_limit=600, motion=replace(motion, p2p=replace(motion.p2p, time_per_agent=60.0))
+    )
+
+
+@pytest.mark.slow
+def test_a_real_motion_failure_replans_only_its_window(robot: Robot) -> None:
+    """No failure is injected: a later window's motion fails on its own, and the search plans
+    that window again while every window before it keeps its first motion (cache hits)."""
+    name, seed = CACHING_CASE
+    problem = load_problem(scenario_path(name))
+    windows = temporal_windows(problem.network)
+    search = TwoLayerSearch(problem, robot, _deterministic(seed))
+    planner = search.parts.motion
+    real = planner.plan
+    outcomes: list[tuple[int, bool]] = []
+
+    def plan(nodes: tuple, start: WorldState, deadline: float = math.inf) -> WindowPlan:  # type: ignore[type-arg]
+        wp = real(nodes, start, deadline)
+        outcomes.append((window_of(windows, str(nodes[0].task)), wp.ok))
+        return wp
+
+    planner.plan = plan  # type: ignore[method-assign]
+    result = search.run()
+    assert result.plan is not None
+    k = next((i for i, (_, ok) in enumerate(outcomes) if not ok), None)
+    assert k is not None, outcomes
+    j = outcomes[k][0]
+    assert j > 0 and [w for w, _ in outcomes[:k]] == list(range(j)), outcomes
+    assert outcomes[k + 1][0] == j, f"after window {j} failed, the search planned {outcomes[k + 1 :]}"
+    assert result.stats["windows_failed"] >= 1 and result.stats["cache_hits"] >= j

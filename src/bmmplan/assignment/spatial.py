@@ -308,6 +308,8 @@ class SpatialChecker:
 
                 targets = grip_targets(post, grips)
                 result = self._ik_with_lookahead(task, seed, solve_set, targets, at_post, checker)
+                if not isinstance(result, PruneReason):
+                    result = self._short_of_next(task, agent_set, at_post(result)) or result
                 if isinstance(result, PruneReason):
                     first = first or result
                     continue
@@ -363,6 +365,10 @@ class SpatialChecker:
                 )
                 continue
             kf = frames(res.path[-1], post, res.path, q_via)
+            short = self._short_of_next(task, agent_set, kf)
+            if short is not None:
+                first = first or short
+                continue
             if task.motion is not MotionKind.FREE or not places(self.problem, task):
                 return SpatialOutcome(kf, None)
             # a free two-arm carry travels above its post pose, then is set down
@@ -372,6 +378,16 @@ class SpatialChecker:
                 continue
             return SpatialOutcome(dataclasses.replace(kf, q_post=set_down.end, place=set_down), None)
         return SpatialOutcome(None, first)
+
+    def _short_of_next(self, task: TaskSpec, agent_set: AgentSet, kf: KeyFrames) -> PruneReason | None:
+        """Why key frames that end at one of ``task``'s base goals leave what comes next out of
+        the free arm's reach (the base cannot move off the goal to fix that: the next goal is
+        tried instead), or ``None``."""
+        if not (task.base_post and agent_set.has_base) or self.lookahead.holds(task, kf):
+            return None
+        return PruneReason(
+            Rule.IK, f"no base goal from which {self.lookahead.names(task)} stay within reach of the free arm"
+        )
 
     def _ik_with_lookahead(
         self,

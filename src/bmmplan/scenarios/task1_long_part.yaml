@@ -3,8 +3,9 @@ description: >-
   The paper's Task 1 in a workshop (8 subtasks): pick a long part and a drill,
   hold the part on the wall, drill at its right end, move the base while
   holding the part still, drill in the centre, move again, drill at its left
-  end. Either arm may take the part by either end and either arm the drill; no
-  single base pose reaches all three holes. The network offers where the base
+  end. Either arm may take the part (by its right end: a hole is drilled at its
+  left end) and either arm the drill; no single base pose reaches all three
+  holes. The network offers where the base
   may stand at the wall (a row of stops 0.75 m from it, every 15 cm along the
   part, for the hold and for each move of the base while the part stays still),
   not which stop. The room holds 15 obstacles within reach of the work: the
@@ -59,7 +60,7 @@ scene:
       pose: [0.3, 1.0, 1.2, 0, 0, 0]
     - name: stool
       shape: {type: cylinder, radius: 0.18, length: 0.6}
-      pose: [1.3, -1.1, 0.3, 0, 0, 0]
+      pose: [0.5, -1.6, 0.3, 0, 0, 0]
     - name: bin
       shape: {type: cylinder, radius: 0.2, length: 0.5}
       pose: [-0.4, -1.0, 0.25, 0, 0, 0]
@@ -69,11 +70,10 @@ objects:
     # standing on its long edge on the table, 3 mm above it, its face (+z) towards -x
     pose: [2.15, -0.6, 0.828, 1.5707963, 0, -1.5707963]
     grasps:
-      # pressed against the face near either end (object x = +-0.5), fingers along the part
+      # pressed against the face near its right end (object x = +0.5), fingers along
+      # the part, by either arm; its left end has a hole where a hand would hold it
       - {name: face_right_end, pose: [0.5, 0.0, 0.035, 0.7071068, 0.7071068, 0.0, 0.0]}
       - {name: face_right_end_flipped, pose: [0.5, 0.0, 0.035, 0.7071068, -0.7071068, 0.0, 0.0]}
-      - {name: face_left_end, pose: [-0.5, 0.0, 0.035, 0.7071068, 0.7071068, 0.0, 0.0]}
-      - {name: face_left_end_flipped, pose: [-0.5, 0.0, 0.035, 0.7071068, -0.7071068, 0.0, 0.0]}
   - name: drill
     shape: {type: box, size: [0.05, 0.05, 0.2]}
     # lying on the table, its bit (+z) towards +x, its top (+x) up
@@ -95,7 +95,7 @@ tasks:
     # upright against the wall between the conduits, 3 mm off it, from x = 0.95 to 2.15
     post:
       - [1.55, 1.987, 1.05, 1.5707963, 0, 0]
-    # where the base may stop, facing the wall 0.75 m from it (x, y, yaw)
+    # where the base may stop: facing the wall 0.75 m from it, every 15 cm along the part (x, y, yaw)
     base_post: &stops
       - [0.95, 1.25, 1.5707963]
       - [1.1, 1.25, 1.5707963]

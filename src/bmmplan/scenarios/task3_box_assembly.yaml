@@ -52,7 +52,7 @@ scene:
       pose: [0.6, 2.64, 1.95, 0, 1.5707963, 0]
     - name: junction_box
       shape: {type: box, size: [0.2, 0.1, 0.26]}
-      pose: [-0.9, 2.65, 1.2, 0, 0, 0]
+      pose: [0.6, 2.65, 1.2, 0, 0, 0]
     - name: cabinet
       shape: {type: box, size: [0.5, 0.55, 1.0]}
       pose: [1.0, 2.42, 0.5, 0, 0, 0]
@@ -62,9 +62,15 @@ scene:
     - name: trolley
       shape: {type: box, size: [0.6, 0.4, 0.8]}
       pose: [2.3, -1.05, 0.4, 0, 0, 0]
-    - name: stool
-      shape: {type: cylinder, radius: 0.18, length: 0.6}
-      pose: [-1.1, 1.6, 0.3, 0, 0, 0]
+    # left of the assembly table, a patch of floor the base fits on but cannot reach:
+    # a pallet of boxes in front of it (too high for the base, low enough to reach across),
+    # a shelving unit on its left, the wall behind it
+    - name: pallet
+      shape: {type: box, size: [1.0, 0.3, 0.25]}
+      pose: [-1.1, 1.6, 0.125, 0, 0, 0]
+    - name: shelving_b
+      shape: {type: box, size: [0.45, 1.25, 1.8]}
+      pose: [-1.825, 2.125, 0.9, 0, 0, 0]
     - name: floor_bin
       shape: {type: cylinder, radius: 0.2, length: 0.5}
       pose: [1.3, -0.6, 0.25, 0, 0, 0]
@@ -118,12 +124,12 @@ tasks:
     object: box
     # turned a quarter to the left: its handle towards the robot's side of the table
     post:
-      - [-0.25, 2.15, 0.833, 0, 0, 1.5707963]
+      - [-0.4, 2.15, 0.833, 0, 0, 1.5707963]
   - name: open_lid
     object: lid
     motion: linear
     post:
-      - [-0.25, 2.15, 1.02, 0, 0, 1.5707963]
+      - [-0.4, 2.15, 1.02, 0, 0, 1.5707963]
   - name: put_lid
     object: lid
     post:
@@ -133,7 +139,7 @@ tasks:
     # straight up, out of the crate
     motion: linear
     post:
-      - [-0.25, 2.15, 0.99, 0, 0, 1.5707963]
+      - [-0.4, 2.15, 0.99, 0, 0, 1.5707963]
   - name: place_part
     object: part
     post:

@@ -3,7 +3,7 @@
 Each input keeps its own runs; the merged ``bench.json``, ``bench.md`` and
 ``bench.png`` summarise them all as one benchmark would (the settings of the
 first input, its scenarios joined; the machine facts of each input kept under
-``machine_parts``). The inputs must share their time limits and seeds.
+``machine_parts``). The inputs must share their time limits; their seeds may differ (``--first-seed``).
 
     python benchmarks/merge_bench.py OUT_DIR IN_DIR [IN_DIR ...]
 """
@@ -38,14 +38,15 @@ def main() -> None:
     parts = [json.loads((d / "bench.json").read_text()) for d in args.inputs]
     first = parts[0]["settings"]
     for p in parts[1:]:
-        same = all(p["settings"][k] == first[k] for k in ("seeds", "time_limit", "baseline_time_limit"))
-        if not same:
-            raise SystemExit(f"merge_bench: {p['settings']} differs from {first} in seeds or time limits")
+        if any(p["settings"][k] != first[k] for k in ("time_limit", "baseline_time_limit")):
+            raise SystemExit(f"merge_bench: {p['settings']} differs from {first} in its time limits")
     records = tuple(record(r) for p in parts for r in p["runs"])
     names = tuple(dict.fromkeys(r.scenario for r in records))
+    seeds = sorted({r.seed for r in records})
     settings = BenchSettings(
         scenarios=names,
-        seeds=first["seeds"],
+        seeds=len(seeds),
+        first_seed=seeds[0],
         time_limit=first["time_limit"],
         baseline_time_limit=first["baseline_time_limit"],
         use_capability_map=first["use_capability_map"],

@@ -88,9 +88,29 @@ def test_bad_settings_are_rejected() -> None:
     """No seeds, a non-positive limit, oracle without full, an unknown scenario: errors naming them."""
     with pytest.raises(BmmplanError, match="seeds"):
         BenchSettings(seeds=0)
+    with pytest.raises(BmmplanError, match="seeds"):
+        BenchSettings(first_seed=-1)
     with pytest.raises(BmmplanError, match="time limits"):
         BenchSettings(baseline_time_limit=0)
     with pytest.raises(BmmplanError, match="oracle"):
         BenchSettings(modes=(Mode.ORACLE,))
     with pytest.raises(ProblemError, match="attach_board"):
         BenchSettings(scenarios=("attach_bored",)).names()
+
+
+def test_the_seeds_start_at_first_seed(monkeypatch: pytest.MonkeyPatch, robot: Robot) -> None:
+    """``first_seed`` K runs seeds K..K+N-1 (later seeds of a benchmark run apart, then merged)."""
+    seen: list[int] = []
+
+    def fake(
+        problem: Problem, rob: Robot, mode: Mode, seed: int, settings: BenchSettings, pairs: Any = ()
+    ) -> RunRecord:
+        seen.append(seed)
+        return RunRecord(
+            problem.name, mode.value, seed, Outcome.UNSOLVED, 1.0, 1.0, 0.0, 0.0, 0.0, "timeout", None, (), ()
+        )
+
+    monkeypatch.setattr(runner, "run_one", fake)
+    settings = BenchSettings(scenarios=("attach_board",), seeds=2, first_seed=5, modes=(Mode.FULL,))
+    result = run_bench(settings, robot)
+    assert seen == [5, 6] and [r.seed for r in result.records] == [5, 6]

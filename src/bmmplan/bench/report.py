@@ -169,8 +169,8 @@ def markdown(data: dict[str, Any]) -> str:
     return "\n".join(parts) + "\n"
 
 
-def _seeds(n: int) -> str:
-    return "0" if n == 1 else f"0..{n - 1}"
+def _seeds(n: int, first: int = 0) -> str:
+    return f"{first}" if n == 1 else f"{first}..{first + n - 1}"
 
 
 def _code(code: dict[str, Any]) -> str:
@@ -185,7 +185,7 @@ def _code(code: dict[str, Any]) -> str:
 def _table_ii_section(data: dict[str, Any]) -> list[str]:
     s, o = data["settings"], data["overall"]
     return [
-        f"Seeds {_seeds(s['seeds'])}; t_max {s['time_limit']:g} s (full, oracle), "
+        f"Seeds {_seeds(s['seeds'], s.get('first_seed', 0))}; t_max {s['time_limit']:g} s (full, oracle), "
         f"{s['baseline_time_limit']:g} s (the ablation modes); capability map {'on' if s['use_capability_map'] else 'off'}; "
         f"Table II part {data['wall_s']:.0f} s in all.",
         "",

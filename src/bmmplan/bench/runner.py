@@ -52,7 +52,8 @@ class BenchSettings:
 
     Attributes:
         scenarios: built-in scenario names (empty: every built-in scenario).
-        seeds: number of seeds, 0 .. seeds - 1, the same for every mode.
+        seeds: number of seeds, ``first_seed`` .. ``first_seed + seeds - 1``, the same for every mode.
+        first_seed: the first seed (a benchmark's later seeds can run apart and be merged).
         time_limit: t_max of full and oracle runs [s].
         baseline_time_limit: t_max of the ablation runs (baseline, no-spatial,
             no-caching, no-rules) [s], large so that they finish where they can.
@@ -65,14 +66,17 @@ class BenchSettings:
 
     scenarios: tuple[str, ...] = ()
     seeds: int = 3
+    first_seed: int = 0
     time_limit: float = 60.0
     baseline_time_limit: float = 300.0
     use_capability_map: bool = True
     modes: tuple[Mode, ...] = MODES
 
     def __post_init__(self) -> None:
-        if self.seeds < 1:
-            raise BmmplanError(f"seeds: expected at least 1, got {self.seeds}")
+        if self.seeds < 1 or self.first_seed < 0:
+            raise BmmplanError(
+                f"seeds: expected at least 1 from seed 0 on, got {self.seeds} from {self.first_seed}"
+            )
         if min(self.time_limit, self.baseline_time_limit) <= 0:
             raise BmmplanError(
                 f"time limits: expected positive seconds, got {self.time_limit} and {self.baseline_time_limit}"
@@ -276,7 +280,7 @@ def run_bench(
     records: list[RunRecord] = []
     for name in settings.names():
         problem = load_problem(scenario_path(name))
-        for seed in range(settings.seeds):
+        for seed in range(settings.first_seed, settings.first_seed + settings.seeds):
             full: RunRecord | None = None
             for mode in (m for m in MODES if m in settings.modes):
                 pairs = () if full is None else full.assignment

@@ -50,6 +50,9 @@ def bench(
         str, typer.Option("--scenarios", help="Comma-separated built-in scenarios (default: all).")
     ] = "",
     seeds: Annotated[int, typer.Option("--seeds", help="Seeds 0..N-1, the same for every mode.")] = 3,
+    first_seed: Annotated[
+        int, typer.Option("--first-seed", help="Start the seeds here: K..K+N-1 (to run later seeds apart).")
+    ] = 0,
     out: Annotated[Path, typer.Option("--out", help="Where bench.json, bench.md, bench.png go.")] = Path(
         "bmmplan-bench"
     ),
@@ -88,7 +91,7 @@ def bench(
 
     try:
         table_settings = (
-            _table_settings(scenarios, seeds, time_limit, baseline_time_limit, modes, capmap)
+            _table_settings(scenarios, (first_seed, seeds), time_limit, baseline_time_limit, modes, capmap)
             if table
             else None
         )
@@ -104,14 +107,15 @@ def bench(
 
 
 def _table_settings(
-    scenarios: str, seeds: int, limit: float, baseline_limit: float, modes: str, capmap: bool
+    scenarios: str, seeds: tuple[int, int], limit: float, baseline_limit: float, modes: str, capmap: bool
 ) -> BenchSettings:
     from bmmplan.bench.runner import BenchSettings
     from bmmplan.search_setup import Mode
 
     settings = BenchSettings(
         scenarios=_names(scenarios),
-        seeds=seeds,
+        first_seed=seeds[0],
+        seeds=seeds[1],
         time_limit=limit,
         baseline_time_limit=baseline_limit,
         use_capability_map=capmap,

@@ -1,17 +1,18 @@
 name: fig1_attach_board
 description: >-
   The paper's Fig. 1/2 example in a workshop: pick a board and a drill from a
-  cluttered table, hold the board on the wall and drill it (4 subtasks). Either
-  arm may take either object; holding the board with the right arm and drilling
-  its right half with the left arm crosses the arms (the paper's Fig. 1b). The
-  room holds 14 obstacles within reach of the work: the work table with a vise
-  and a toolbox on it, a shelving unit behind it, a cabinet and a workbench
-  against the wall, a tool rack, a hook rail, a pipe, a junction box and a wall
-  shelf on the wall, a column, a stool and a bin on the floor. The drill lies
-  between the toolbox and the vise, a narrow gap to reach into, and the free
-  arm's carry to the hole passes under the wall shelf and beside the cabinet:
-  assignments the spatial check accepts at their key frames can still fail in
-  motion. No base pose is given.
+  cluttered table, hold the board on the wall and drill it (4 subtasks).
+  Either arm may take either object; holding the board with the right arm and
+  drilling its right half with the left arm crosses the arms (the paper's Fig.
+  1b). No base pose is given. The room holds 15 obstacles, 13 of them within
+  reach of the work: the work table with a vise and a toolbox on it, a
+  shelving unit behind it, a cabinet beside the wall, a tool rack, a hook
+  rail, a pipe, a junction box and a wall shelf on the wall, a column and a
+  stool; a workbench and a bin stand farther off. The drill lies between the
+  toolbox and the vise, and the board's carry to the wall passes under the
+  wall shelf and beside the cabinet, a narrow way: assignments the spatial
+  check accepts at their key frames can still fail in motion (the search then
+  backs up, since the arm that picked the board must hold it).
 robot: bmm17
 start:
   base: [0.0, 0.0, 0.0]

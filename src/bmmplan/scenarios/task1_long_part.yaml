@@ -3,17 +3,18 @@ description: >-
   The paper's Task 1 in a workshop (8 subtasks): pick a long part and a drill,
   hold the part on the wall, drill at its right end, move the base while
   holding the part still, drill in the centre, move again, drill at its left
-  end. Either arm may take the part (by its right end: a hole is drilled at its
-  left end) and either arm the drill; no single base pose reaches all three
-  holes. The network offers where the base
-  may stand at the wall (a row of stops 0.75 m from it, every 15 cm along the
-  part, for the hold and for each move of the base while the part stays still),
-  not which stop. The room holds 15 obstacles within reach of the work: the
-  table with a toolbox on it, a shelving unit, a cabinet and a workbench, a
-  wall with two conduits beside the part's ends, a tool rack, a wall shelf
-  above it, a pipe and a junction box, a column, a stool and a bin. The part
-  must go onto the wall between the conduits, a narrow gap, so assignments the
-  spatial check accepts at their key frames can still fail in motion.
+  end. Either arm may take the part (by its right end: a hole is drilled at
+  its left end) and either arm the drill; no single base pose reaches all
+  three holes. The network offers where the base may stand at the wall (a row
+  of stops 0.75 m from it, every 15 cm along the part, for the hold and for
+  each move of the base while the part stays still), not which stop. The room
+  holds 15 obstacles, 13 of them within reach of the work: the table with a
+  toolbox on it, a shelving unit, a cabinet and a workbench, a wall with two
+  conduits beside the part's ends, a tool rack, a wall shelf above it, a pipe
+  and a junction box, and a column; a stool and a bin stand farther off. The
+  part must go onto the wall between the conduits, a narrow gap, so
+  assignments the spatial check
+  accepts at their key frames can still fail in motion.
 robot: bmm17
 start:
   base: [0.0, 0.0, 0.0]

@@ -1,16 +1,17 @@
 name: task2_rod_from_box
 description: >-
-  The paper's Task 2 in a workshop (5 subtasks): pull a long rod part-way out of
-  a box with one arm, take it with both arms and pull it out completely, lift
-  it, carry it to another table 2 m away and put it down. Either arm may take
-  either of the rod's two grasps on its exposed part; the box's walls block
-  every other way out, and the carry needs both arms and the base. The room
-  holds 14 obstacles within reach of the work: two tables, the box's five
-  walls, a vise beside the box's mouth, a wall with a tool rack, a pipe and a
-  junction box, a shelving unit, a cabinet beside the second table, a column
-  and a trolley. The vise leaves a narrow gap beside the rod's exposed end, so
-  assignments the spatial check accepts at their key frames can still fail in
-  motion. No base pose is given.
+  The paper's Task 2 in a workshop (5 subtasks): pull a long rod part-way out
+  of a box with one arm, take it with both arms and pull it out completely,
+  lift it, carry it to another table 2 m away and put it down. Either arm may
+  take either of the rod's two grasps on its exposed part (the one farther in
+  lies in the box's mouth until the rod is pulled); the box's walls block
+  every other way out, and the carry needs both arms and the base. No base
+  pose is given. The room holds 16 obstacles, 15 of them within reach of the
+  work: two tables, the box's five walls, a vise beside the box's mouth, a
+  wall with a tool rack, a pipe and a junction box, a shelving unit, a cabinet
+  beside the second table and a trolley; a column stands farther off. The vise
+  leaves a narrow gap beside the rod's exposed end, so assignments the spatial
+  check accepts at their key frames can still fail in motion.
 robot: bmm17
 start:
   base: [0.0, 0.0, 0.0]

@@ -1,20 +1,23 @@
 name: task3_box_assembly
 description: >-
   The paper's Task 3 in a workshop (12 subtasks): pick a crate and place it on
-  the assembly table, open its lid and put the lid aside, take a part out of the
-  crate and place it outside, pick a small part and assemble it onto the first,
-  then hold the part down with one arm while the other arm picks a hammer and
-  seats the small part with it (hammering while holding: the strike is embedded
-  in the hold), and put the hammer down. Either arm may take any object; the lid
-  and the part ride in the crate while it is carried; both tables are 2 m from
-  where the robot starts and from each other, past a column. The room holds 16
-  obstacles within reach of the work: two tables, a vise and a parts bin on
-  them, a shelving unit, a cabinet, a wall with a tool rack, a hook rail, a wall
-  shelf, a pipe and a junction box, a column, a trolley, a stool and a floor
-  bin. The part can only be reached from above, past the crate's walls, and
-  lies beside the hammer and the lid on a crowded table: assignments the
-  spatial check accepts at their key frames can still fail in motion. No base
-  pose is given.
+  the assembly table, open its lid and put the lid aside, take a part out of
+  the crate and place it outside, pick a small part and assemble it onto the
+  first, then hold the part down with one arm while the other arm picks a
+  hammer and seats the small part with it (hammering while holding: the strike
+  is embedded in the hold), and put the hammer down. Either arm may take any
+  object; the lid and the part ride in the crate while it is carried; both
+  tables are 2 m from where the robot starts and from each other, past a
+  column. No base pose is given. The room holds 17 obstacles, all within reach
+  of the work: two tables, a vise and a parts bin on them, two shelving units,
+  a cabinet, a wall with a tool rack, a hook rail, a wall shelf, a pipe and a
+  junction box, a column, a trolley, a pallet and a floor bin. Left of the
+  assembly table, between the pallet, a shelving unit and the wall, lies a
+  patch of floor the base fits on and reaches the crate from, but cannot get
+  to: an assignment whose base pose lands there passes the spatial check and
+  fails in motion, and the search takes the next branch of that window. The
+  part can only be reached from above, past the crate's walls, and lies beside
+  the hammer and the lid on a crowded table.
 robot: bmm17
 start:
   base: [0.0, 0.0, 0.0]
@@ -73,7 +76,7 @@ scene:
       pose: [-1.825, 2.125, 0.9, 0, 0, 0]
     - name: floor_bin
       shape: {type: cylinder, radius: 0.2, length: 0.5}
-      pose: [1.3, -0.6, 0.25, 0, 0, 0]
+      pose: [-0.45, 1.45, 0.25, 0, 0, 0]
 objects:
   - name: box
     # an open crate, 0.36 x 0.26 x 0.16 m, walls 1 cm thick, a bar handle on its

@@ -76,7 +76,7 @@ scene:
       pose: [-1.825, 2.125, 0.9, 0, 0, 0]
     - name: floor_bin
       shape: {type: cylinder, radius: 0.2, length: 0.5}
-      pose: [-0.45, 1.45, 0.25, 0, 0, 0]
+      pose: [1.3, -0.6, 0.25, 0, 0, 0]
 objects:
   - name: box
     # an open crate, 0.36 x 0.26 x 0.16 m, walls 1 cm thick, a bar handle on its

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from bmmplan.api import solve
+from bmmplan.assignment.node import NodeStatus
 from bmmplan.motion.window import MotionSettings, WindowPlan
 from bmmplan.problem.loading import load_problem
 from bmmplan.problem.model import Problem, RelationKind
@@ -28,8 +29,8 @@ PAPER_GRADE = {
     "task2_rod_from_box": (5, 5),
     "task3_box_assembly": (12, 5),
 }
-# the scenario and seed whose full-mode search meets a real motion failure in a later window
-CACHING_CASE = ("task3_box_assembly", 7)
+# a scenario and seed (outside the benchmark's 0-2) whose full-mode search meets a real motion failure
+MOTION_FAILURE_CASE = ("fig1_attach_board", 5)
 REACH = 1.6  # [m] an obstacle within this of an object's pose (in the floor plane) is near the work
 
 
@@ -90,10 +91,13 @@ def _deterministic(seed: int) -> SearchSettings:
 
 
 @pytest.mark.slow
-def test_a_real_motion_failure_replans_only_its_window(robot: Robot) -> None:
-    """No failure is injected: a later window's motion fails on its own, and the search plans
-    that window again while every window before it keeps its first motion (cache hits)."""
-    name, seed = CACHING_CASE
+def test_a_real_motion_failure_is_recovered_from(robot: Robot) -> None:
+    """No failure is injected: the board's carry to the wall fails in motion (window 2), the
+    search marks that node failed and goes on to a valid plan. The arm that picked the board
+    must hold it, so window 2 has no other branch: the search backs up to window 1, whose new
+    branch is planned again (no cached window applies; the caching itself is tested with an
+    injected failure in tests/test_ablation.py)."""
+    name, seed = MOTION_FAILURE_CASE
     problem = load_problem(scenario_path(name))
     windows = temporal_windows(problem.network)
     search = TwoLayerSearch(problem, robot, _deterministic(seed))
@@ -110,8 +114,10 @@ def test_a_real_motion_failure_replans_only_its_window(robot: Robot) -> None:
     result = search.run()
     assert result.plan is not None
     k = next((i for i, (_, ok) in enumerate(outcomes) if not ok), None)
-    assert k is not None, outcomes
-    j = outcomes[k][0]
-    assert j > 0 and [w for w, _ in outcomes[:k]] == list(range(j)), outcomes
-    assert outcomes[k + 1][0] == j, f"after window {j} failed, the search planned {outcomes[k + 1 :]}"
-    assert result.stats["windows_failed"] >= 1 and result.stats["cache_hits"] >= j
+    assert k is not None and outcomes[k][0] == 1, outcomes
+    assert [w for w, _ in outcomes[:k]] == [0] and outcomes[k + 1][0] == 0, outcomes
+    assert result.stats["windows_failed"] >= 1 and result.stats["p2p_failed"] >= 1
+    failed = [n for t in search.parts.trees_built for n in t.nodes if n.status is NodeStatus.FAILED]
+    assert any(n.task == "hold_part" for n in failed)
+    report = validate(solution_dict(result, problem, robot, "full", seed), problem, robot=robot)
+    assert report.valid, [str(v) for v in report.violations]

@@ -17,7 +17,7 @@ from bmmplan.problem.windows import temporal_windows, window_of
 from bmmplan.robot.robot import Robot
 from bmmplan.scenarios import scenario_description, scenario_names, scenario_path
 from bmmplan.search import TwoLayerSearch
-from bmmplan.search_setup import SearchSettings
+from bmmplan.search_setup import Mode, SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
 from bmmplan.world.state import WorldState
@@ -82,12 +82,30 @@ def test_a_paper_grade_scenario_solves_with_a_valid_plan(name: str, robot: Robot
     assert report.valid, [str(v) for v in report.violations]
 
 
-def _deterministic(seed: int) -> SearchSettings:
-    """Full mode whose point-to-point budget is its collision checks, not a busy machine's clock."""
+def _deterministic(seed: int, mode: Mode = Mode.FULL) -> SearchSettings:
+    """A search whose point-to-point budget is its collision checks, not a busy machine's clock."""
     motion = MotionSettings()
     return SearchSettings(
-        seed=seed, time_limit=600, motion=replace(motion, p2p=replace(motion.p2p, time_per_agent=60.0))
+        mode=mode,
+        seed=seed,
+        time_limit=600,
+        motion=replace(motion, p2p=replace(motion.p2p, time_per_agent=60.0)),
     )
+
+
+def _windows_planned(search: TwoLayerSearch, problem: Problem) -> list[tuple[int, bool]]:
+    """Every window the motion layer plans, in order, with whether its motion succeeded."""
+    windows = temporal_windows(problem.network)
+    real = search.parts.motion.plan
+    outcomes: list[tuple[int, bool]] = []
+
+    def plan(nodes: tuple, start: WorldState, deadline: float = math.inf) -> WindowPlan:  # type: ignore[type-arg]
+        wp = real(nodes, start, deadline)
+        outcomes.append((window_of(windows, str(nodes[0].task)), wp.ok))
+        return wp
+
+    search.parts.motion.plan = plan  # type: ignore[method-assign]
+    return outcomes
 
 
 @pytest.mark.slow
@@ -99,18 +117,8 @@ def test_a_real_motion_failure_is_recovered_from(robot: Robot) -> None:
     injected failure in tests/test_ablation.py)."""
     name, seed = MOTION_FAILURE_CASE
     problem = load_problem(scenario_path(name))
-    windows = temporal_windows(problem.network)
     search = TwoLayerSearch(problem, robot, _deterministic(seed))
-    planner = search.parts.motion
-    real = planner.plan
-    outcomes: list[tuple[int, bool]] = []
-
-    def plan(nodes: tuple, start: WorldState, deadline: float = math.inf) -> WindowPlan:  # type: ignore[type-arg]
-        wp = real(nodes, start, deadline)
-        outcomes.append((window_of(windows, str(nodes[0].task)), wp.ok))
-        return wp
-
-    planner.plan = plan  # type: ignore[method-assign]
+    outcomes = _windows_planned(search, problem)
     result = search.run()
     assert result.plan is not None
     k = next((i for i, (_, ok) in enumerate(outcomes) if not ok), None)
@@ -121,3 +129,21 @@ def test_a_real_motion_failure_is_recovered_from(robot: Robot) -> None:
     assert any(n.task == "hold_part" for n in failed)
     report = validate(solution_dict(result, problem, robot, "full", seed), problem, robot=robot)
     assert report.valid, [str(v) for v in report.violations]
+
+
+@pytest.mark.slow
+def test_caching_replans_only_the_window_whose_real_motion_failed(robot: Robot) -> None:
+    """Without spatial checks (task rules and caching kept), assignments reach the motion layer
+    unchecked and fail there for real (a goal out of reach, a blocked path); after each failure
+    the search plans only the failed window again, the windows before it come from the cache."""
+    name, seed = MOTION_FAILURE_CASE
+    problem = load_problem(scenario_path(name))
+    search = TwoLayerSearch(problem, robot, _deterministic(seed, Mode.NO_SPATIAL))
+    outcomes = _windows_planned(search, problem)
+    result = search.run()
+    assert result.plan is not None
+    # a later window's motion failed and that same window was planned next: the ones before it
+    # were not planned again (their motion came from the cache)
+    again = [i for i, (w, ok) in enumerate(outcomes[:-1]) if not ok and w > 0 and outcomes[i + 1][0] == w]
+    assert again, outcomes
+    assert result.stats["cache_hits"] >= sum(outcomes[i][0] for i in again)

@@ -134,8 +134,9 @@ def test_a_real_motion_failure_is_recovered_from(robot: Robot) -> None:
 @pytest.mark.slow
 def test_caching_replans_only_the_window_whose_real_motion_failed(robot: Robot) -> None:
     """Without spatial checks (task rules and caching kept), assignments reach the motion layer
-    unchecked and fail there for real (a goal out of reach, a blocked path); after each failure
-    the search plans only the failed window again, the windows before it come from the cache."""
+    unchecked and fail there for real (a goal out of reach, a blocked path); after a failure in a
+    later window that has another branch, the search plans only that window again: the windows
+    before it come from the cache."""
     name, seed = MOTION_FAILURE_CASE
     problem = load_problem(scenario_path(name))
     search = TwoLayerSearch(problem, robot, _deterministic(seed, Mode.NO_SPATIAL))

@@ -347,6 +347,8 @@ class SpatialChecker:
 
                 targets = grip_targets(post, grips)
                 result = self._ik_with_lookahead(task, seed, solve_set, targets, at_post, checker)
+                if not isinstance(result, PruneReason):
+                    result = self._short_of_next(task, agent_set, at_post(result)) or result
                 if isinstance(result, PruneReason):
                     first = first or result
                     continue
@@ -399,8 +401,23 @@ class SpatialChecker:
                     Rule.CONSTRAINED, f"{task.motion.value} path: {res.message}", res.failed_pose
                 )
                 continue
-            return SpatialOutcome(frames(res.path[-1], post, res.path, q_via), None)
+            kf = frames(res.path[-1], post, res.path, q_via)
+            short = self._short_of_next(task, agent_set, kf)
+            if short is not None:
+                first = first or short
+                continue
+            return SpatialOutcome(kf, None)
         return SpatialOutcome(None, first)
+
+    def _short_of_next(self, task: TaskSpec, agent_set: AgentSet, kf: KeyFrames) -> PruneReason | None:
+        """Why key frames that end at one of ``task``'s base goals leave what comes next out of
+        the free arm's reach (the base cannot move off the goal to fix that: the next goal is
+        tried instead), or ``None``."""
+        if not (task.base_post and agent_set.has_base) or self.lookahead.holds(task, kf):
+            return None
+        return PruneReason(
+            Rule.IK, f"no base goal from which {self.lookahead.names(task)} stay within reach of the free arm"
+        )
 
     def _ik_with_lookahead(
         self,

@@ -50,6 +50,9 @@ def bench(
         str, typer.Option("--scenarios", help="Comma-separated built-in scenarios (default: all).")
     ] = "",
     seeds: Annotated[int, typer.Option("--seeds", help="Seeds 0..N-1, the same for every mode.")] = 3,
+    first_seed: Annotated[
+        int, typer.Option("--first-seed", help="Start the seeds here: K..K+N-1 (to run later seeds apart).")
+    ] = 0,
     out: Annotated[Path, typer.Option("--out", help="Where bench.json, bench.md, bench.png go.")] = Path(
         "bmmplan-bench"
     ),
@@ -105,7 +108,7 @@ def bench(
         table_settings = (
             _table_settings(
                 scenarios,
-                seeds,
+                (first_seed, seeds),
                 time_limit,
                 baseline_time_limit,
                 modes,
@@ -128,7 +131,7 @@ def bench(
 
 def _table_settings(
     scenarios: str,
-    seeds: int,
+    seeds: tuple[int, int],
     limit: float,
     baseline_limit: float,
     modes: str,
@@ -140,7 +143,8 @@ def _table_settings(
 
     settings = BenchSettings(
         scenarios=_names(scenarios),
-        seeds=seeds,
+        first_seed=seeds[0],
+        seeds=seeds[1],
         time_limit=limit,
         baseline_time_limit=baseline_limit,
         use_capability_map=capmap,

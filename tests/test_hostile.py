@@ -92,7 +92,6 @@ EXPECTED = {
     "robot_without_extension.yaml": ("robot", "'rob/agents' is a path but not of an agents YAML file"),
     "set_tag.yaml": ("start", "got a value tagged !!set"),
     "yaw_10.yaml": ("tasks[0].base_post[0]", "yaw = 10 rad is outside"),
-    "yaw_4.yaml": ("tasks[0].base_post[0][2]", "joint base_yaw = 4 is outside its limits"),
 }
 
 

@@ -217,7 +217,10 @@ def test_refusals_and_infeasibility_in_a_real_process(tmp_path: Path) -> None:
     done, _ = _solve(
         [str(tmp_path / "far.yaml"), "--no-viz", "--out", str(tmp_path / "b"), "--time-limit", "20"]
     )
-    assert done.returncode == 1 and "no plan" in done.stdout and "pick_tool with" in done.stdout
+    assert done.returncode == 1 and "no plan" in done.stdout
+    # the pre-check names the task and how far out of reach its pose is
+    said = " ".join(done.stdout.split())  # the console wraps long lines
+    assert "pick_tool" in said and "above the highest point any arm reaches" in said
     assert "Traceback" not in done.stdout + done.stderr
 
 

@@ -14,7 +14,7 @@ from bmmplan.robot.agents import Agent
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.ik import ArmIK, IKInputError, IKSettings, IKStage, IKStatus, NumericalIK, pose_errors
 from bmmplan.robot.robot import Robot
-from bmmplan.robot.scene import Obstacle, Scene, Sphere
+from bmmplan.robot.scene import Box, Obstacle, Scene, Sphere
 
 
 def random_arm_targets(robot: Robot, arm: Agent, n: int, seed: int) -> list[tuple[np.ndarray, pin.SE3]]:
@@ -204,3 +204,36 @@ def test_bad_requests_raise(robot: Robot) -> None:
         solver.refine(
             robot.home, robot.agent_set_by_name("left"), {Agent.RIGHT: robot.ee_pose(robot.home, Agent.RIGHT)}
         )
+
+
+class _Scripted:
+    """A seed source whose first draw stands the base in the furniture and whose later draws
+    hold one seed clear of it."""
+
+    def __init__(self, robot: Robot, clear_base: np.ndarray) -> None:
+        self.robot, self.clear_base, self.draws = robot, clear_base, 0
+
+    def seeds(self, q_start, agents, targets, rng, n):  # type: ignore[no-untyped-def]
+        self.draws += 1
+        out = np.tile(np.asarray(q_start, dtype=float), (n, 1))
+        if self.draws > 1:
+            out[-1] = self.robot.put(out[-1], Agent.BASE, self.clear_base)
+        return out
+
+
+def test_a_second_round_of_clear_seeds_keeps_the_base_out_of_the_furniture(robot: Robot) -> None:
+    """When every first-round solve ends with the base in a low platform, a fresh draw's
+    collision-free seed is solved with the base kept where the seed stood: a free answer."""
+    platform = Obstacle("platform", Box((3.75, 4.0, 0.3)), Pose((-1.125, 0.0, 0.15)))
+    checker = CollisionChecker(robot, Scene((platform,)))
+    clear_base = np.array([1.2, 0.0, 0.0])
+    seeder = _Scripted(robot, clear_base)
+    solver = NumericalIK(robot, IKSettings(seeds=3), seeder=seeder)
+    agents = robot.agent_set_by_name("left+base")
+    target = robot.ee_pose(robot.put(robot.home, Agent.BASE, clear_base), Agent.LEFT)
+    target.translation = target.translation + np.array([0.1, 0.05, -0.05])
+    res = solver.solve(robot.home, agents, {Agent.LEFT: target}, checker)
+    assert res.ok and res.stage is IKStage.SEEDS
+    assert checker.is_valid(res.q)
+    assert np.array_equal(robot.take(res.q, Agent.BASE), clear_base)
+    assert res.seeds_tried > 3 and seeder.draws == 2

@@ -289,6 +289,9 @@ class _FirstStage:
     tried: int
 
 
+FREE_SEED_DRAWS = 4  # fresh seeds drawn per kept one in the second, collision-free round
+
+
 class NumericalIK:
     """Numerical IK over an agent set, with one or two end-effector targets."""
 
@@ -413,7 +416,40 @@ class NumericalIK:
             if k == 1 and n > 1:
                 seeds = np.vstack([seeds, self.seeder.seeds(q0, agents, targets, rng, n - 1)])
         assert best is not None
+        if checker is not None and n > 1:
+            free = self._free_seeds(q0, agents, targets, checker, rng, n)
+            # the base stays where the seed put it: the local solve would drag it into the furniture
+            arms = self.robot.agent_set(agents.agents - {Agent.BASE}) if agents.has_base else agents
+            for seed in free:
+                local = self.local.solve(seed, arms, targets)
+                iterations += local.iterations
+                k += 1
+                if _score(local) < _score(best):
+                    best = local
+                if local.converged and checker.is_valid(local.q):
+                    return _FirstStage(local, best, colliding, iterations, k)
         return _FirstStage(None, best, colliding, iterations, k)
+
+    def _free_seeds(
+        self,
+        q0: FloatArray,
+        agents: AgentSet,
+        targets: Mapping[Agent, pin.SE3],
+        checker: CollisionChecker,
+        rng: np.random.Generator,
+        n: int,
+    ) -> FloatArray:
+        """A second round after every first-stage seed failed: of ``FREE_SEED_DRAWS`` times ``n``
+        fresh seeds, up to ``n`` that are collision-free themselves.
+
+        Next to furniture the seeds' bases (from the inverse maps, which know reach but
+        not the footprint) often stand in it, and a local solve hardly moves the base out
+        again: a seed that is free to begin with ends free far more often. Drawn only
+        when the first round found nothing, so a solve that succeeds at once costs the same.
+        """
+        extra = self.seeder.seeds(q0, agents, targets, rng, FREE_SEED_DRAWS * n)
+        free = extra[checker.are_valid(extra)]
+        return free[:n]
 
 
 def _score(local: LocalSolve) -> float:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from bmmplan.api import solve
-from bmmplan.problem.loading import dump, load_problem, problem_from_dict
+from bmmplan.problem.loading import dump, load_problem, load_problem_text, problem_from_dict
 from bmmplan.problem.model import MotionKind, Problem
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.robot import Robot
@@ -94,3 +94,43 @@ def test_the_validator_rejects_a_handover_in_which_no_instant_has_both_hands_on(
     report = validate(bad, problem, robot=robot)
     found = [v for v in report.violations if v.check == "handover"]
     assert found and "pass_tool" in found[0].message
+
+
+BOTTLE = """
+name: pass_bottle
+scene:
+  obstacles:
+    - {name: left_shelf, shape: {type: box, size: [0.5, 0.4, 0.8]}, pose: [0.45, 0.85, 0.4, 0, 0, 0]}
+    - {name: right_rack, shape: {type: box, size: [0.5, 0.4, 0.7]}, pose: [0.45, -0.85, 0.35, 0, 0, 0]}
+objects:
+  - name: bottle
+    shape: {type: cylinder, radius: 0.035, length: 0.25}
+    pose: [0.4, 0.8, 0.928, 0, 0, 0]
+    grasps:
+      - {name: top, pose: [0.0, 0.0, 0.14, 0, 3.1415927, 0], arm: left}
+      - {name: body, pose: [0.0, 0.0, 0.02, 0, 1.5707963, 0], arm: right}
+tasks:
+  - {name: take, object: bottle, post: [[0.4, 0.8, 1.0, 0, 0, 0]]}
+  - {name: pass, object: bottle, motion: handover}
+  - {name: put, object: bottle, post: [[0.4, -0.8, 0.828, 0, 0, 0]]}
+relations:
+  - {type: immediacy, from: take, to: pass}
+  - {type: immediacy, from: pass, to: put}
+"""
+
+
+def test_an_upright_bottle_taken_at_its_top_is_handed_over_tipped_on_its_side(robot: Robot) -> None:
+    """Both grasps lie on the bottle's axis: upright, the hands would be one above the other
+    (crossed, by the hand-gap rule), so the hand-over tips it on its side; the plan is valid."""
+    problem = load_problem_text(BOTTLE, "pass_bottle.yaml")
+    result = solve(problem, SearchSettings(seed=0, time_limit=120), robot=robot)
+    assert result.plan is not None, result.report.lines() if result.report else result.status
+    data = solution_dict(result, problem, robot, "full", 0)
+    report = validate(data, problem, robot=robot)
+    assert report.valid, [str(v) for v in report.violations]
+    grasp = next(e for e in data["events"] if e["type"] == "grasp" and e["arms"] == ["right"])
+    traj = np.asarray(data["trajectory"]["positions"], dtype=float)
+    q = traj[int(np.argmin(np.abs(np.asarray(data["trajectory"]["times"]) - grasp["time"])))]
+    top = robot.ee_pose(q, Agent.LEFT).translation
+    body = robot.ee_pose(q, Agent.RIGHT).translation
+    assert abs(top[2] - body[2]) < 0.05 and top[1] - body[1] > 0.1  # side by side, not one above the other

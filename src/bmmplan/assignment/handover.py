@@ -3,7 +3,7 @@
 A hand-over happens where both arms reach: at one of the task's ``post`` poses,
 or, when it has none, at a pose in front of the robot (ahead of the middle of the
 two arms' mounts, at a few distances and heights, the object turned about the
-vertical by a few angles). For each pose and each grasp of the receiving arm the
+vertical by a few angles, then also tipped on its side). For each pose and each grasp of the receiving arm the
 check asks, in order: are the arms uncrossed (the left hand left of the right
 one, seen from the base)? does each arm reach its grasp by closed-form IK? is
 there a collision-free configuration of both arms with the object held at the
@@ -108,10 +108,12 @@ class Handover:
         yaw = float(self.robot.take(q, Agent.BASE)[2])
         ahead = np.array([math.cos(yaw), math.sin(yaw), 0.0])
         turned = current.rotation()
-        for d, h, k in itertools.product(cfg.distances, cfg.heights, range(cfg.turns)):
-            at = middle + d * ahead + np.array([0.0, 0.0, h])
-            spin = pin.rpy.rpyToMatrix(0.0, 0.0, 2.0 * math.pi * k / cfg.turns)
-            yield Pose.from_rotation(at, spin @ turned)
+        for tilt in cfg.tilts:
+            tip = pin.AngleAxis(tilt, ahead).toRotationMatrix()
+            for d, h, k in itertools.product(cfg.distances, cfg.heights, range(cfg.turns)):
+                at = middle + d * ahead + np.array([0.0, 0.0, h])
+                spin = pin.rpy.rpyToMatrix(0.0, 0.0, 2.0 * math.pi * k / cfg.turns)
+                yield Pose.from_rotation(at, tip @ spin @ turned)
 
     def _try(
         self, task: TaskSpec, agent_set: AgentSet, state: WorldState, q0: FloatArray, pose: Pose, grips: Grips

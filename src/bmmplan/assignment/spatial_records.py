@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from dataclasses import dataclass, field
 
@@ -21,11 +22,16 @@ class HandoverSettings:
         heights: how far above the mounts' middle it is [m].
         turns: the object is turned about the vertical by ``2 pi k / turns``,
             k = 0 .. turns - 1, from its orientation when the hand-over starts.
+        tilts: then tipped about the base's forward axis by each of these angles [rad],
+            all poses of one tilt before the next: an upright bottle held at its top
+            and taken at its body has both grasps on one vertical line (the hands
+            would cross), tipped on its side they lie left and right of each other.
     """
 
     distances: tuple[float, ...] = (0.5, 0.6, 0.4)
     heights: tuple[float, ...] = (0.0, 0.15, -0.15)
     turns: int = 8
+    tilts: tuple[float, ...] = (0.0, math.pi / 2, -math.pi / 2)
 
 
 @dataclass(frozen=True)

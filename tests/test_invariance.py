@@ -11,6 +11,7 @@ import pytest
 
 from bmmplan.api import solve
 from bmmplan.geometry import pose_distance
+from bmmplan.motion.timing import time_parameterize
 from bmmplan.problem.loading import load_problem
 from bmmplan.problem.transform import FloorTransform, moved_problem
 from bmmplan.robot.agents import Agent
@@ -58,17 +59,58 @@ def test_moving_a_problem_moves_every_pose_and_base_pose_together() -> None:
 QUARTER_TURN = FloorTransform(math.pi / 2, 3.0, -2.0)  # issue 18's case: the robot then works facing yaw ~ pi
 
 
+def _turned(robot: Robot, path: np.ndarray, move: FloorTransform) -> np.ndarray:
+    """A base path (m, nq) with its x, y and yaw moved by ``move`` (the rest of the robot the same)."""
+    x, y, yaw = robot.indices(Agent.BASE)
+    c, s = math.cos(move.yaw), math.sin(move.yaw)
+    out = path.copy()
+    out[:, x] = c * path[:, x] - s * path[:, y] + move.dx
+    out[:, y] = s * path[:, x] + c * path[:, y] + move.dy
+    out[:, yaw] = path[:, yaw] + move.yaw
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_drive_takes_as_long_in_any_direction_of_the_world(robot: Robot, seed: int) -> None:
+    """The base's limits hold in its own frame: a straight drive along x and the same drive
+    along a diagonal of the world (the base facing it) take the same time, and so does a
+    base path that drives and turns at once (TOPP-RA), turned by any angle and shifted. The
+    base's limits on the world axes would make the diagonal up to sqrt(2) faster."""
+    rng = np.random.default_rng(seed)
+    x, y, yaw = robot.indices(Agent.BASE)
+    along_x = np.repeat(robot.home[None, :], 2, axis=0)
+    along_x[1, x] += 3.0
+    diagonal = _turned(robot, along_x, FloorTransform(math.pi / 4, 0.0, 0.0))
+    assert np.allclose(np.abs(diagonal[1, [x, y]] - diagonal[0, [x, y]]), 3.0 / math.sqrt(2.0))
+    assert time_parameterize(robot, diagonal).duration == pytest.approx(
+        time_parameterize(robot, along_x).duration, rel=1e-9
+    )
+    path = np.repeat(robot.home[None, :], 5, axis=0)
+    path[1:, [x, y]] = rng.uniform(-2.0, 2.0, (4, 2))
+    path[1:, yaw] = rng.uniform(-2.0, 2.0, 4)
+    path[1:, list(robot.indices(Agent.LEFT))] += rng.uniform(-0.3, 0.3, (4, 7))
+    timed = time_parameterize(robot, path)
+    for move in (_random_move(seed), FloorTransform(math.pi / 4, 0.0, 0.0)):
+        assert time_parameterize(robot, _turned(robot, path, move)).duration == pytest.approx(
+            timed.duration, rel=1e-6
+        )
+
+
 @pytest.mark.parametrize(
-    ("name", "move", "tolerance"),
-    [("attach_board", QUARTER_TURN, 0.01), ("rod_from_box", _random_move(12), 0.10)],
+    ("name", "move"),
+    [
+        ("attach_board", QUARTER_TURN),
+        ("attach_board", _random_move(3)),
+        ("rod_from_box", _random_move(12)),
+    ],
 )
 def test_a_moved_problem_solves_with_the_same_execution_time(
-    name: str, move: FloorTransform, tolerance: float, robot: Robot
+    name: str, move: FloorTransform, robot: Robot
 ) -> None:
-    """The scenario turned about z and shifted a few metres (everything together) solves,
-    with a valid plan whose execution time is within 10% of the original's (same seed),
-    and the base turns no more than in the original (the shortest way round). A quarter
-    turn maps the base's x and y velocity limits onto each other: the same plan, to 1%."""
+    """The scenario turned about z by any angle and shifted a few metres (everything
+    together) solves, with a valid plan whose execution time is within 2% of the
+    original's (same seed), and the base turns no more than in the original (the shortest
+    way round): the planner samples in the base's frame and the base's limits hold in it."""
     problem = load_problem(scenario_path(name))
     moved = moved_problem(problem, move)
     costs, turns = [], []
@@ -80,7 +122,7 @@ def test_a_moved_problem_solves_with_the_same_execution_time(
         costs.append(result.plan.cost)
         yaw = result.plan.trajectory.positions[:, robot.indices(Agent.BASE)[2]]
         turns.append(float(np.abs(np.diff(yaw)).sum()))
-    assert costs[1] == pytest.approx(costs[0], rel=tolerance)
+    assert costs[1] == pytest.approx(costs[0], rel=0.02)
     assert turns[1] <= turns[0] * 1.10 + 0.05
 
 

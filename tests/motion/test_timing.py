@@ -71,14 +71,17 @@ def test_straight_move_of_one_joint_takes_the_trapezoid_time(robot: Robot) -> No
 def test_one_straight_segment_is_timed_at_least_as_fast_as_toppra_times_it(
     robot: Robot, seed: int, agents: str
 ) -> None:
-    """A two-point path goes stop-and-go (the trapezoid is time-optimal on a line): TOPP-RA,
-    timing the same line with points along it, is no faster."""
+    """A two-point path goes stop-and-go (the trapezoid is time-optimal on a line), but for
+    one that turns the base while it drives (its own-frame limits vary along the line): there
+    both are tried. TOPP-RA, timing the same line with points along it, is no faster."""
     two = random_path(robot, np.random.default_rng(seed), agents, 2)
     along = two[0] + np.linspace(0.0, 1.0, 9)[:, None] * (two[1] - two[0])
     res, toppra = time_parameterize(robot, two), time_parameterize(robot, along)
-    assert res.status is TimingStatus.SUCCESS and res.method is TimingMethod.STOP_AND_GO
+    turns_while_driving = "base" in agents  # random_path moves every joint of the agents
+    assert res.status is TimingStatus.SUCCESS
+    assert turns_while_driving or res.method is TimingMethod.STOP_AND_GO
     assert toppra.method is TimingMethod.TOPPRA
-    assert res.duration <= toppra.duration
+    assert res.duration <= toppra.duration * (1.0 + 1e-3)
     v, a = limit_ratios(robot, res.trajectory)
     assert v <= 1 + TOL and a <= 1 + TOL
 

@@ -9,6 +9,7 @@ import pytest
 
 from bmmplan.motion.stop_and_go import stop_and_go_duration
 from bmmplan.motion.timing import time_parameterize
+from bmmplan.robot.agents import Agent
 from bmmplan.robot.robot import Robot
 from bmmplan.robot.travel import (
     displacement,
@@ -82,3 +83,25 @@ def test_no_timed_path_is_faster_than_its_passing_time(robot: Robot, seed: int, 
         bound = passing_time(robot, path, idx, True, True)
         assert 0.0 < bound <= time_parameterize(robot, path).duration + 1e-9
         assert keyframe_time(robot, path) >= bound - 1e-9
+
+
+def test_the_base_bound_is_its_world_speed_and_tight_on_its_own_diagonal(robot: Robot) -> None:
+    """The base's passing time depends on how far it drives, not which way the world's axes
+    point; it is met exactly by a straight drive along the base's own diagonal (both own axes
+    at their limits: the fastest such a base drives) and no drive is faster."""
+    x, y, yaw = robot.indices(Agent.BASE)
+    idx = robot.indices(Agent.BASE)
+    times = []
+    for heading in np.linspace(0.0, 2.0 * math.pi, 9):
+        path = np.repeat(robot.home[None, :], 2, axis=0)
+        path[1, x] += 3.0 * math.cos(heading)
+        path[1, y] += 3.0 * math.sin(heading)
+        bound = passing_time(robot, path, idx, True, True)
+        times.append(bound)
+        assert bound <= time_parameterize(robot, path).duration + 1e-9
+        assert bound <= travel_time(robot, path[0], path[1]) + 1e-9
+    assert np.ptp(times) == pytest.approx(0.0, abs=1e-12)
+    diagonal = np.repeat(robot.home[None, :], 2, axis=0)
+    diagonal[:, yaw] = 0.3
+    diagonal[1, [x, y]] += 3.0 * np.array([math.cos(0.3 + math.pi / 4), math.sin(0.3 + math.pi / 4)])
+    assert time_parameterize(robot, diagonal).duration == pytest.approx(times[0], rel=1e-9)

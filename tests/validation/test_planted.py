@@ -70,14 +70,20 @@ def test_joint_over_its_limit(
 def test_velocity_spike(
     fresh: Callable[[], Data], check: Callable[..., ValidationReport], robot: Robot
 ) -> None:
-    """Velocities 3x the limit at two samples are two velocity-limit violations, each at its time."""
+    """Velocities 3x the limit at two samples are two velocity-limit violations, each at its time;
+    the base's x and y are limited in its own frame, from the positions: a file velocity of 3
+    m/s there, where the positions say otherwise, is a consistency violation."""
     data = fresh()
-    a, b = sample_at(data, 2.0), sample_at(data, 12.0)
-    for i, name in ((a, "base_x"), (b, "right_joint_2")):
+    a, b, c = sample_at(data, 2.0), sample_at(data, 12.0), sample_at(data, 3.0)
+    for i, name in ((a, "left_joint_1"), (b, "right_joint_2"), (c, "base_x")):
         j = data["joint_names"].index(name)
         data["trajectory"]["velocities"][i][j] = 3 * float(robot.velocity_limit[j])
-    found = check(data).by_check("velocity-limit")
-    assert sorted(v.details["joint"] for v in found) == ["base_x", "right_joint_2"]
+    report = check(data)
+    assert sorted(v.details["joint"] for v in report.by_check("velocity-limit")) == [
+        "left_joint_1",
+        "right_joint_2",
+    ]
+    assert "base_x" in {v.details["joint"] for v in report.by_check("consistency")}
 
 
 def test_acceleration_spike(fresh: Callable[[], Data], check: Callable[..., ValidationReport]) -> None:

@@ -24,6 +24,15 @@ pass the limit by a fraction of a milliradian. Clipping the positions there
 would leave the velocities saying the joint still moves, a trajectory no
 controller can follow. Instead the path is split at the waypoint nearest the
 worst excursion and the pieces are timed on their own, meeting at rest there.
+
+The base's x and y limits hold in the base's own frame
+(:mod:`bmmplan.robot.body_limits`): where the base drives, TOPP-RA bounds its own
+velocity and acceleration along the path (:mod:`bmmplan.motion.body_constraints`),
+and stop-and-go keeps them at every yaw a segment passes; the world axes only
+carry the limits these imply. A drive along a diagonal takes as long as one
+along an axis, and a plan in a rotated world as long as in the original. One
+straight segment that turns the base while it drives is timed both ways: there
+the trapezoid, bounded by the segment's worst yaw, is no longer time-optimal.
 """
 
 from __future__ import annotations
@@ -35,6 +44,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -43,6 +53,8 @@ from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
 from bmmplan.motion.stop_and_go import SAME, Samples, stop_and_go, stop_and_go_duration
 from bmmplan.paths.result import Trajectory, hold, limit_ratios, subdivided
+from bmmplan.robot.agents import Agent
+from bmmplan.robot.body_limits import BodyLimits, body_rates, world_limits
 from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)
@@ -59,6 +71,14 @@ __all__ = [
 ]
 
 _MAX_SPLITS = 6  # levels of splitting a spline that leaves the joint limits, before stop-and-go
+
+
+class _Limits(NamedTuple):
+    """The moving joints' limits: per joint on the world axes, and the base's in its own frame."""
+
+    velocity: FloatArray
+    acceleration: FloatArray
+    body: BodyLimits | None  # where the base drives, on the moving joints' columns
 
 
 class TimingStatus(enum.Enum):
@@ -148,11 +168,12 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     if p.shape[0] < 2 or moving.size == 0:
         trivial = hold(p[0], 0.0)
         return TimingResult(TimingStatus.SUCCESS, TimingMethod.NONE, trivial, time.perf_counter() - t0)
-    vlim = robot.velocity_limit[moving] * cfg.velocity_scale
-    alim = robot.acceleration_limit[moving] * cfg.acceleration_scale
+    limits, moving = _limits(robot, moving, cfg)
     sub = p[:, moving]
-    if p.shape[0] == 2:  # one straight segment: the trapezoid is the time-optimal profile there
-        samples = stop_and_go(sub, vlim, alim, cfg.sample_dt)
+    body = limits.body
+    turns_while_driving = body is not None and bool(np.ptp(sub[:, body.columns[2]]) > SAME)
+    if p.shape[0] == 2 and not turns_while_driving:  # one straight segment: the trapezoid is time-optimal
+        samples = stop_and_go(sub, *limits[:2], cfg.sample_dt, body)
         trajectory = _full(robot, p, moving, samples)
         return TimingResult(
             TimingStatus.SUCCESS, TimingMethod.STOP_AND_GO, trajectory, time.perf_counter() - t0
@@ -163,7 +184,7 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     turns = robot.wrapping[moving]  # any angle: the path is unwrapped, no bound to keep
     bounds = (np.where(turns, -np.inf, robot.lower[moving]), np.where(turns, np.inf, robot.upper[moving]))
     try:
-        optimal = _spline_inside(sub, bounds, vlim, alim, cfg, _MAX_SPLITS) if cfg.spline else None
+        optimal = _spline_inside(sub, bounds, limits, cfg, _MAX_SPLITS) if cfg.spline else None
     except (ValueError, RuntimeError, ArithmeticError, toppra.exceptions.ToppraError) as exc:
         optimal, message = None, f"TOPP-RA raised {type(exc).__name__}: {exc}"
     if optimal is None and not cfg.spline:
@@ -171,12 +192,31 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     if optimal is None:
         status, message = TimingStatus.FALLBACK, message or "TOPP-RA found no parameterisation"
         logger.debug("timing fallback: %s", message)
-    if optimal is not None and optimal[0][-1] <= stop_and_go_duration(sub, vlim, alim):
+    if optimal is not None and optimal[0][-1] <= stop_and_go_duration(sub, *limits):
         method, samples = TimingMethod.TOPPRA, optimal
     else:
-        method, samples = TimingMethod.STOP_AND_GO, stop_and_go(sub, vlim, alim, cfg.sample_dt)
+        method, samples = TimingMethod.STOP_AND_GO, stop_and_go(sub, *limits[:2], cfg.sample_dt, body)
     trajectory = _full(robot, p, moving, samples)
     return TimingResult(status, method, trajectory, time.perf_counter() - t0, message)
+
+
+def _limits(
+    robot: Robot, moving: npt.NDArray[np.intp], cfg: TimingSettings
+) -> tuple[_Limits, npt.NDArray[np.intp]]:
+    """The limits of the ``moving`` joints, scaled; where the base drives, its three
+    joints join them (its own frame turns with the yaw, moving or not)."""
+    base = np.asarray(robot.indices(Agent.BASE))
+    body = None
+    if np.isin(base[:2], moving).any():
+        moving = np.union1d(moving, base)
+        body = BodyLimits.of(robot, cfg.velocity_scale, cfg.acceleration_scale).within(moving)
+    vel, acc = _world_limits(robot)
+    return _Limits(vel[moving] * cfg.velocity_scale, acc[moving] * cfg.acceleration_scale, body), moving
+
+
+@functools.lru_cache(maxsize=8)
+def _world_limits(robot: Robot) -> tuple[FloatArray, FloatArray]:
+    return world_limits(robot)
 
 
 def _full(robot: Robot, path: FloatArray, moving: npt.NDArray[np.intp], samples: Samples) -> Trajectory:
@@ -200,7 +240,7 @@ def _densify(path: FloatArray, spacing: float) -> FloatArray:
     return np.vstack([path[:1], subdivided(path, spacing)[1]])
 
 
-def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSettings) -> Samples | None:
+def _toppra(path: FloatArray, limits: _Limits, cfg: TimingSettings) -> Samples | None:
     """TOPP-RA on the moving joints; ``None`` when it finds no parameterisation."""
     import toppra
     import toppra.algorithm as ta
@@ -212,8 +252,13 @@ def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSet
     gridpoints = np.sort(np.concatenate([ss, 0.5 * (ss[:-1] + ss[1:])]))
     if gridpoints.shape[0] > cfg.max_gridpoints:
         gridpoints = np.linspace(0.0, ss[-1], cfg.max_gridpoints)
-    constraints = _constraints(tuple(vlim.tolist()), tuple(alim.tolist()))
-    solver = ta.TOPPRA(list(constraints), geometric, gridpoints=gridpoints, solver_wrapper="seidel")
+    constraints = list(_constraints(tuple(limits.velocity.tolist()), tuple(limits.acceleration.tolist())))
+    if limits.body is not None:
+        from bmmplan.motion.body_constraints import BodyAccelerationConstraint, BodyVelocityConstraint
+
+        n = path.shape[1]
+        constraints += [BodyVelocityConstraint(limits.body, n), BodyAccelerationConstraint(limits.body, n)]
+    solver = ta.TOPPRA(constraints, geometric, gridpoints=gridpoints, solver_wrapper="seidel")
     with np.errstate(divide="ignore", invalid="ignore"):
         solver.compute_parameterization(0.0, 0.0)
     data = solver.problem_data
@@ -270,8 +315,7 @@ def _constraints(vlim: tuple[float, ...], alim: tuple[float, ...]) -> tuple[obje
 def _spline_inside(
     path: FloatArray,
     bounds: tuple[FloatArray, FloatArray],
-    vlim: FloatArray,
-    alim: FloatArray,
+    limits: _Limits,
     cfg: TimingSettings,
     splits: int,
 ) -> Samples | None:
@@ -287,10 +331,10 @@ def _spline_inside(
         The samples, or ``None`` when TOPP-RA finds no parameterisation of
         ``path`` or its spline leaves the limits and cannot be split.
     """
-    timed = _toppra(path, vlim, alim, cfg)
+    timed = _toppra(path, limits, cfg)
     if timed is None:
         return None
-    timed = _within_limits(*timed, vlim, alim)
+    timed = _within_limits(*timed, limits)
     lower, upper = np.minimum(bounds[0], path.min(axis=0)), np.maximum(bounds[1], path.max(axis=0))
     excess = np.maximum(lower - timed[1], timed[1] - upper)
     if float(np.max(excess)) <= SAME:
@@ -301,8 +345,8 @@ def _spline_inside(
     k = 1 + int(np.argmin(np.linalg.norm(path[1:-1] - worst, axis=1)))
     logger.debug("timing: the spline passes a joint limit by %.3g; split at waypoint %d", np.max(excess), k)
     pieces = [
-        _spline_inside(piece, bounds, vlim, alim, cfg, splits - 1)
-        or stop_and_go(piece, vlim, alim, cfg.sample_dt)
+        _spline_inside(piece, bounds, limits, cfg, splits - 1)
+        or stop_and_go(piece, *limits[:2], cfg.sample_dt, limits.body)
         for piece in (path[: k + 1], path[k:])
     ]
     return _chain(pieces)
@@ -320,10 +364,18 @@ def _chain(pieces: list[Samples]) -> Samples:
 
 
 def _within_limits(
-    times: FloatArray, pos: FloatArray, vel: FloatArray, acc: FloatArray, vlim: FloatArray, alim: FloatArray
+    times: FloatArray, pos: FloatArray, vel: FloatArray, acc: FloatArray, limits: _Limits
 ) -> Samples:
     """Slow the whole trajectory down uniformly where a sample exceeds a limit (TOPP-RA grid effects)."""
-    ratio = max(1.0, float(np.max(np.abs(vel) / vlim)), math.sqrt(float(np.max(np.abs(acc) / alim))))
+    v_ratio, a_ratio = (
+        float(np.max(np.abs(vel) / limits.velocity)),
+        float(np.max(np.abs(acc) / limits.acceleration)),
+    )
+    if limits.body is not None:
+        u, du = body_rates(limits.body, pos, vel, acc)
+        v_ratio = max(v_ratio, float(np.max(np.abs(u) / limits.body.velocity)))
+        a_ratio = max(a_ratio, float(np.max(np.abs(du) / limits.body.acceleration)))
+    ratio = max(1.0, v_ratio, math.sqrt(a_ratio))
     if ratio <= 1.0:
         return times, pos, vel, acc
     logger.debug("timing: stretching the trajectory by %.4f to respect the limits at every sample", ratio)

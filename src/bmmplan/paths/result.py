@@ -10,6 +10,7 @@ import numpy as np
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray, Pose
+from bmmplan.robot.body_limits import BodyLimits, body_rates
 from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot
 
@@ -259,7 +260,13 @@ def hold(q: FloatArray, duration: float) -> Trajectory:
 
 
 def limit_ratios(robot: Robot, trajectory: Trajectory) -> tuple[float, float]:
-    """The largest |velocity| / limit and |acceleration| / limit over every sample and joint."""
-    v = np.abs(trajectory.velocities) / robot.velocity_limit
-    a = np.abs(trajectory.accelerations) / robot.acceleration_limit
-    return float(np.max(v)), float(np.max(a))
+    """The largest |velocity| / limit and |acceleration| / limit over every sample and joint,
+    the base's x and y taken in its own frame (:mod:`bmmplan.robot.body_limits`)."""
+    body = BodyLimits.of(robot)
+    x, y, _ = body.columns
+    others = [j for j in range(robot.nq) if j not in (x, y)]
+    v = np.abs(trajectory.velocities[:, others]) / robot.velocity_limit[others]
+    a = np.abs(trajectory.accelerations[:, others]) / robot.acceleration_limit[others]
+    u, du = body_rates(body, trajectory.positions, trajectory.velocities, trajectory.accelerations)
+    v_body, a_body = np.abs(u) / body.velocity, np.abs(du) / body.acceleration
+    return max(float(np.max(v)), float(np.max(v_body))), max(float(np.max(a)), float(np.max(a_body)))

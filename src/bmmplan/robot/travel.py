@@ -12,7 +12,11 @@ acceleration at most ``a`` needs at least:
 - between any two speeds: ``d / v``.
 
 Joints that turn without stop (a continuous joint, a yaw over a full turn) take
-the shorter way round. These times are the search's estimate of how quick a
+the shorter way round. The base's x and y have their limits in the base's own
+frame (:mod:`bmmplan.robot.body_limits`): :func:`travel_time` times the base's
+straight line under them, and :func:`passing_time` bounds the base by its
+speed in the world, which they cap (a diagonal drive is no faster than one
+along an axis, nor the other way round). These times are the search's estimate of how quick a
 configuration is to reach (:func:`travel_time`, :func:`keyframe_time`) and the
 pieces of the plan's lower bound (:func:`passing_time`, see
 :mod:`bmmplan.motion.bound`).
@@ -27,6 +31,8 @@ import math
 import numpy as np
 
 from bmmplan.geometry import FloatArray
+from bmmplan.robot.agents import Agent
+from bmmplan.robot.body_limits import BodyLimits, straight_rates, world_limits
 from bmmplan.robot.robot import Robot
 
 __all__ = [
@@ -80,9 +86,9 @@ def rest_to_moving(distance: FloatArray, v_max: FloatArray, a_max: FloatArray) -
 
 def travel_time(robot: Robot, q_from: FloatArray, q_to: FloatArray) -> float:
     """Least time [s] to move from ``q_from`` to ``q_to``, both at rest: the slowest joint's
-    rest-to-rest time (every joint may move at once, each under its own limits)."""
-    d = displacement(robot, q_from, q_to)
-    return float(np.max(rest_to_rest(d, robot.velocity_limit, robot.acceleration_limit), initial=0.0))
+    rest-to-rest time (every joint may move at once, each under its own limits), the
+    base's x and y together along their straight line under its body-frame limits."""
+    return float(travel_times(robot, q_from, np.asarray(q_to, dtype=float)[None, :])[0])
 
 
 def travel_times(robot: Robot, q_from: FloatArray, candidates: FloatArray) -> FloatArray:
@@ -92,6 +98,14 @@ def travel_times(robot: Robot, q_from: FloatArray, candidates: FloatArray) -> Fl
     turning = _turning(robot)
     d[:, turning] = (d[:, turning] + math.pi) % _TURN - math.pi
     times = rest_to_rest(d, robot.velocity_limit[None, :], robot.acceleration_limit[None, :])
+    x, y, _ = robot.indices(Agent.BASE)
+    times[:, [x, y]] = 0.0
+    drives = np.flatnonzero(np.hypot(d[:, x], d[:, y]) > 1e-12)
+    if drives.size:
+        starts = np.repeat(np.asarray(q_from, dtype=float)[None, :], drives.size, axis=0)
+        none = np.full(drives.size, np.inf)
+        v, a = straight_rates(BodyLimits.of(robot), starts, starts + d[drives], none, none)
+        times[drives, x] = rest_to_rest(np.ones(drives.size), v, a)
     return np.asarray(np.max(times, axis=1, initial=0.0), dtype=float)
 
 
@@ -116,23 +130,39 @@ def passing_time(
     runs from or to rest only where asked). A joint that turns without stop has no
     fixed direction: the bound is the shorter way round, leg by leg, at top speed
     between the legs' ends, and no less than the whole way from the first to the last
-    waypoint. Every joint passes the waypoints at the same instants, so the slowest
-    joint's bound holds for all.
+    waypoint. The base's x and y move under their world limits (those their
+    body-frame limits imply, :func:`~bmmplan.robot.body_limits.world_limits`), and
+    together cover at least the waypoints' straight distances at the base's speed,
+    which its body-frame limits cap at ``hypot(v_x, v_y)``, changing at most at
+    ``hypot(a_x, a_y)``. Every joint passes the waypoints at the same instants, so
+    the slowest joint's bound holds for all.
     """
     qs = np.asarray(configurations, dtype=float)
     if qs.shape[0] < 2 or not indices:
         return 0.0
     turning = _turning(robot)
+    vel, acc = _world_limits(robot)
     best = 0.0
     columns = np.diff(qs[:, list(indices)], axis=0).T.tolist()
     for j, legs in zip(indices, columns, strict=True):
-        v, a = float(robot.velocity_limit[j]), float(robot.acceleration_limit[j])
+        v, a = float(vel[j]), float(acc[j])
         if turning[j]:
             t = _turning_joint(legs, v, a, rest_first, rest_last)
         else:
             t = _runs_time(_runs(legs), v, a, rest_first, rest_last)
         best = max(best, t)
+    x, y, _ = robot.indices(Agent.BASE)
+    if x in indices and y in indices:
+        limits = BodyLimits.of(robot)
+        speed, rate = math.hypot(*limits.velocity.tolist()), math.hypot(*limits.acceleration.tolist())
+        length = float(np.sum(np.hypot(*np.diff(qs[:, [x, y]], axis=0).T)))
+        best = max(best, _runs_time([length] if length > 1e-12 else [], speed, rate, rest_first, rest_last))
     return best
+
+
+@functools.lru_cache(maxsize=8)
+def _world_limits(robot: Robot) -> tuple[FloatArray, FloatArray]:
+    return world_limits(robot)
 
 
 def _runs(legs: list[float]) -> list[float]:

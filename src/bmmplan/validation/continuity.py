@@ -3,12 +3,14 @@
 - ``time-order``: sample times strictly increase.
 - ``jump``: no joint moves between two samples farther than its velocity limit
   allows over that interval (with the velocity tolerance, plus
-  ``position_tolerance``). A joint that turns without stop (a continuous joint,
+  ``position_tolerance``; the base's x and y at its top speed in the world,
+  which its own-frame limits imply). A joint that turns without stop (a continuous joint,
   the base's yaw) moves the shortest way round: from pi to -pi is no move.
 - ``consistency``: positions and velocities agree: between two samples the
   change of position is the mean of the two velocities times the interval, to
   within what the acceleration limit allows (``a_max dt^2 / 4``, the bang-bang
-  extreme, with the rate tolerance, plus ``position_tolerance``).
+  extreme, with the rate tolerance, plus ``position_tolerance``; for the base's
+  x and y, the world acceleration that its own-frame limits allow while it turns).
 - ``segment-join``: the segments cover the trajectory: the first starts at the
   first sample, they are listed in start order, each starts no later than an
   earlier one ends (no gap), the latest end is the last sample, windows never
@@ -29,8 +31,8 @@ import time
 import numpy as np
 
 from bmmplan.robot.agents import agent_set_name
-from bmmplan.validation.limits import runs
-from bmmplan.validation.report import FamilyResult, ValidationSettings, Violation
+from bmmplan.validation.body_frame import world_rate_limits
+from bmmplan.validation.report import FamilyResult, ValidationSettings, Violation, runs
 from bmmplan.validation.timeline import Timeline, row_at
 
 CHECKS = ("time-order", "jump", "consistency", "segment-join", "rest", "locked-joint")
@@ -63,7 +65,7 @@ def _jumps(timeline: Timeline, settings: ValidationSettings) -> list[Violation]:
     plan, robot = timeline.plan, timeline.robot
     dt = np.diff(plan.times)
     step = np.abs(_steps(timeline))
-    allowed = np.outer(np.maximum(dt, 0.0), robot.velocity_limit * (1.0 + settings.rate_tolerance))
+    allowed = np.outer(np.maximum(dt, 0.0), world_rate_limits(robot)[0] * (1.0 + settings.rate_tolerance))
     bad = step > allowed + settings.position_tolerance
     out = []
     for j in np.flatnonzero(bad.any(axis=0)):
@@ -101,7 +103,7 @@ def _consistency(timeline: Timeline, settings: ValidationSettings) -> list[Viola
     dt = np.maximum(np.diff(plan.times), 0.0)[:, None]
     residual = np.abs(_steps(timeline) - 0.5 * (plan.velocities[1:] + plan.velocities[:-1]) * dt)
     allowed = (
-        0.25 * robot.acceleration_limit * dt**2 * (1.0 + settings.rate_tolerance)
+        0.25 * world_rate_limits(robot)[1] * dt**2 * (1.0 + settings.rate_tolerance)
         + settings.position_tolerance
     )
     bad = residual > allowed

@@ -6,6 +6,10 @@ accelerations by ``rate_tolerance`` of the limit plus ``rate_tolerance_abs``
 (1 % + 1e-6), since the time parameterisation meets its limits only to its own
 grid's accuracy. A joint that stays out of bounds over consecutive samples is
 one violation, with its worst value.
+
+The base's x and y velocity and acceleration limits hold in the base's own
+frame, and are checked there from the sampled positions
+(:mod:`~bmmplan.validation.body_frame`), not from the file's world-axis values.
 """
 
 from __future__ import annotations
@@ -13,24 +17,14 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import numpy.typing as npt
 
 from bmmplan.geometry import FloatArray
-from bmmplan.validation.report import FamilyResult, ValidationSettings, Violation
+from bmmplan.robot.agents import Agent
+from bmmplan.validation.body_frame import check_body_frame
+from bmmplan.validation.report import FamilyResult, ValidationSettings, Violation, runs
 from bmmplan.validation.timeline import Timeline
 
 CHECKS = ("position-limit", "velocity-limit", "acceleration-limit")
-
-
-def runs(mask: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:
-    """Index ranges ``(first, last)`` (inclusive) where ``mask`` is True, in order."""
-    idx = np.flatnonzero(mask)
-    if idx.size == 0:
-        return []
-    breaks = np.flatnonzero(np.diff(idx) > 1)
-    starts = np.concatenate(([idx[0]], idx[breaks + 1]))
-    ends = np.concatenate((idx[breaks], [idx[-1]]))
-    return [(int(a), int(b)) for a, b in zip(starts, ends, strict=True)]
 
 
 def check_limits(timeline: Timeline, settings: ValidationSettings) -> FamilyResult:
@@ -48,12 +42,15 @@ def check_limits(timeline: Timeline, settings: ValidationSettings) -> FamilyResu
         robot.upper,
         plan.joint_names,
     )
+    base_xy = list(robot.indices(Agent.BASE)[:2])  # limited in the base's own frame, below
     for check, values, limit in (
         ("velocity-limit", plan.velocities, robot.velocity_limit),
         ("acceleration-limit", plan.accelerations, robot.acceleration_limit),
     ):
         slack = limit * (1.0 + settings.rate_tolerance) + settings.rate_tolerance_abs
+        slack[base_xy] = np.inf
         out += _bounds(check, plan.times, values, -slack, slack, -limit, limit, plan.joint_names)
+    out += check_body_frame(timeline, settings)
     return FamilyResult("limits", CHECKS, tuple(out), elapsed_s=time.perf_counter() - t0)
 
 

@@ -1,4 +1,5 @@
-"""Free two-arm carries plan a collision-free path: a 1.0 m board from a 1.30 m cabinet to a table.
+"""Free two-arm carries plan a collision-free path: a 1.0 m board from a 1.30 m cabinet to a table,
+and a board carried over a partition, above the shoulders.
 
 The straight carry from above the cabinet to above the table runs the board
 through the cabinet (and the base into it), so these plans exist only if the
@@ -15,6 +16,8 @@ import numpy as np
 import pytest
 
 from bmmplan.api import solve
+from bmmplan.assignment import carry
+from bmmplan.assignment.carry import shoulder_height
 from bmmplan.problem.loading import load_problem
 from bmmplan.problem.model import Problem
 from bmmplan.robot.agents import Agent
@@ -77,3 +80,17 @@ def test_base_post_of_a_two_arm_carry_is_honoured(problem: Problem, robot: Robot
     end = np.asarray(data["trajectory"]["positions"][-1], dtype=float)
     base = end[[names.index(n) for n in ("base_x", "base_y", "base_yaw")]]
     assert np.allclose(base, BASE_POST, atol=1e-6)
+
+
+def test_a_carry_that_only_clears_above_the_shoulders_is_lifted_there(
+    robot: Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A partition 1.08 m tall across the table, between the board and its post pose: the board
+    is carried over it, both hands above the shoulders at the top, in a valid plan; without the
+    overhead route (the straight and the planned carries alone) the problem has no plan."""
+    problem = load_problem(Path(__file__).parent / "data" / "board_over_partition.yaml")
+    rows = carry_rows(solved(problem, robot))
+    top = max(min(robot.ee_pose(q, arm).translation[2] for arm in (Agent.LEFT, Agent.RIGHT)) for q in rows)
+    assert top > shoulder_height(robot) > 1.0
+    monkeypatch.setattr(carry, "OVERHEAD", ())
+    assert solve(problem, SearchSettings(seed=0, time_limit=120), robot=robot).plan is None

@@ -6,7 +6,13 @@ base solved by IK along the way; that is the carry when nothing is in the way.
 Otherwise (or with ``base_post``, which the straight carry cannot honour) the
 end is solved by IK — both arms at their grips on the object above the post
 pose, the base at each ``base_post`` goal in turn or placed by the IK — and the
-carry is planned between the two (:func:`~bmmplan.paths.carry.plan_carry`).
+carry is planned between the two (:func:`~bmmplan.paths.carry.plan_carry`),
+its object within a few decimetres of the heights of its ends. When no such
+carry is found either (and without ``base_post``), the object is carried
+overhead, where the arms hold it there: straight up to a lifted pose above the
+shoulders (each of :data:`OVERHEAD` over the higher shoulder in turn), straight
+across at that height to above the post pose and straight down, over whatever
+stands lower in between.
 Either way the object is then lowered onto its support when the task puts it
 down.
 """
@@ -14,7 +20,12 @@ down.
 from __future__ import annotations
 
 import dataclasses
+import functools
+import logging
+import time
 from collections.abc import Callable
+
+import pinocchio as pin
 
 from bmmplan.assignment.node import PruneReason, Rule
 from bmmplan.assignment.pick_place import PickPlace, places
@@ -31,6 +42,10 @@ from bmmplan.robot.collision import CollisionChecker
 from bmmplan.robot.robot import Robot
 from bmmplan.world.keyframes import KeyFrames
 from bmmplan.world.state import WorldState, grip_targets
+
+logger = logging.getLogger(__name__)
+
+OVERHEAD = (0.05, 0.10, 0.15)  # [m] the overhead carry's object heights over the higher shoulder, in turn
 
 Grips = tuple[tuple[Agent, Grasp], ...]
 Frames = Callable[..., KeyFrames]
@@ -120,9 +135,10 @@ class TwoArmCarry:
         out: list[MotionResult | PruneReason] = []
         if not task.base_post:
             self.tick()
-            straight = self._straight(agent_set, q_carry, start, end, hold, checker)
+            straight = self._straight(agent_set, q_carry, (start, end), hold, checker)
             if not isinstance(straight, PruneReason):
                 return [straight]
+            logger.debug("%s: %s", task.name, straight)
             out.append(straight)
         targets = grip_targets(end, grips)
         if not agent_set.has_base:  # the arms alone: the end must be within reach from here
@@ -154,26 +170,66 @@ class TwoArmCarry:
                 return [planned]
             self.tick()  # cut short by the deadline: the node stays open, it is not pruned
             out.append(PruneReason(Rule.CONSTRAINED, f"planned two-arm carry: {planned.message}", end))
+        for over in () if task.base_post else OVERHEAD:
+            route = self._overhead(start, end, shoulder_height(self.robot) + over)
+            if not route:
+                continue
+            self.tick()
+            high = self._straight(agent_set, q_carry, route, hold, checker)
+            if not isinstance(high, PruneReason):
+                return [high]
+            logger.debug("%s: %s", task.name, high)
+            out.append(high)
         return out
+
+    @staticmethod
+    def _overhead(start: Pose, end: Pose, height: float) -> tuple[Pose, ...]:
+        """The overhead route from ``start`` to ``end``: up to ``height`` [m] (the start's
+        orientation), across at that height (turning to the end's), down; none when an
+        end is that high already."""
+        if height <= max(start.position[2], end.position[2]):
+            return ()
+        up = start.translated(0.0, 0.0, height - start.position[2])
+        over = end.translated(0.0, 0.0, height - end.position[2])
+        return (start, up, over, end)
 
     def _straight(
         self,
         agent_set: AgentSet,
         q_carry: FloatArray,
-        start: Pose,
-        end: Pose,
+        route: tuple[Pose, ...],
         hold: dict[Agent, Pose],
         checker: CollisionChecker,
     ) -> MotionResult | PruneReason:
-        """The straight carry from ``start`` to ``end``, or why it cannot be followed."""
-        request = ConstrainedRequest.carry((start, end), hold)
+        """The carry along ``route`` (the object's poses, straight between them), or why it
+        cannot be followed."""
+        request = ConstrainedRequest.carry(route, hold)
         unreachable = self.reach.out_of_reach(agent_set, q_carry, request)
         if unreachable is not None:
             return unreachable
         self.stats.follow_calls += 1
-        res = plan_constrained(
-            self.robot, checker, self.reach.numeric, q_carry, agent_set, request, self.settings.constrained
-        )
+        follow = self.settings.constrained
+        if len(route) > 2:  # three legs: the planned carry's follower time
+            slow = max(follow.time_per_agent, self.settings.carry.follow_time_per_agent)
+            left = (self.deadline() - time.perf_counter()) / len(agent_set.agents)
+            follow = dataclasses.replace(follow, time_per_agent=max(1e-3, min(slow, left)))
+        res = plan_constrained(self.robot, checker, self.reach.numeric, q_carry, agent_set, request, follow)
         if res.ok:
             return res
-        return PruneReason(Rule.CONSTRAINED, f"free path: {res.message}", res.failed_pose)
+        how = "free path" if len(route) == 2 else "free path overhead"
+        return PruneReason(Rule.CONSTRAINED, f"{how}: {res.message}", res.failed_pose)
+
+
+@functools.lru_cache(maxsize=8)
+def shoulder_height(robot: Robot) -> float:
+    """The higher of the arms' shoulders above the floor [m]: where each arm's second joint
+    is at home (the base moves in the plane, so wherever it stands)."""
+    data = robot.model.createData()
+    pin.forwardKinematics(robot.model, data, robot.home)
+    heights = []
+    for arm in (Agent.LEFT, Agent.RIGHT):
+        joints = [
+            j for j in range(1, robot.model.njoints) if robot.model.joints[j].idx_q in robot.indices(arm)
+        ]
+        heights.append(float(data.oMi[joints[1]].translation[2]))
+    return max(heights)

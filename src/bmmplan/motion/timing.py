@@ -40,21 +40,19 @@ from __future__ import annotations
 import enum
 import functools
 import logging
-import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
+from bmmplan.motion.spline_timing import RateLimits, toppra_samples, within_limits
 from bmmplan.motion.stop_and_go import SAME, Samples, stop_and_go, stop_and_go_duration
-from bmmplan.paths.result import Trajectory, hold, limit_ratios, subdivided
+from bmmplan.paths.result import Trajectory, hold, limit_ratios
 from bmmplan.robot.agents import Agent
-from bmmplan.robot.body_limits import BodyLimits, body_rates, world_limits
+from bmmplan.robot.body_limits import BodyLimits, world_limits
 from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)
@@ -71,14 +69,6 @@ __all__ = [
 ]
 
 _MAX_SPLITS = 6  # levels of splitting a spline that leaves the joint limits, before stop-and-go
-
-
-class _Limits(NamedTuple):
-    """The moving joints' limits: per joint on the world axes, and the base's in its own frame."""
-
-    velocity: FloatArray
-    acceleration: FloatArray
-    body: BodyLimits | None  # where the base drives, on the moving joints' columns
 
 
 class TimingStatus(enum.Enum):
@@ -202,7 +192,7 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
 
 def _limits(
     robot: Robot, moving: npt.NDArray[np.intp], cfg: TimingSettings
-) -> tuple[_Limits, npt.NDArray[np.intp]]:
+) -> tuple[RateLimits, npt.NDArray[np.intp]]:
     """The limits of the ``moving`` joints, scaled; where the base drives, its three
     joints join them (its own frame turns with the yaw, moving or not)."""
     base = np.asarray(robot.indices(Agent.BASE))
@@ -211,7 +201,7 @@ def _limits(
         moving = np.union1d(moving, base)
         body = BodyLimits.of(robot, cfg.velocity_scale, cfg.acceleration_scale).within(moving)
     vel, acc = _world_limits(robot)
-    return _Limits(vel[moving] * cfg.velocity_scale, acc[moving] * cfg.acceleration_scale, body), moving
+    return RateLimits(vel[moving] * cfg.velocity_scale, acc[moving] * cfg.acceleration_scale, body), moving
 
 
 @functools.lru_cache(maxsize=8)
@@ -235,87 +225,10 @@ def _full(robot: Robot, path: FloatArray, moving: npt.NDArray[np.intp], samples:
     return Trajectory(times, full, dvel, dacc)
 
 
-def _densify(path: FloatArray, spacing: float) -> FloatArray:
-    """Subdivide each segment evenly so that no two consecutive points are more than ``spacing`` apart."""
-    return np.vstack([path[:1], subdivided(path, spacing)[1]])
-
-
-def _toppra(path: FloatArray, limits: _Limits, cfg: TimingSettings) -> Samples | None:
-    """TOPP-RA on the moving joints; ``None`` when it finds no parameterisation."""
-    import toppra
-    import toppra.algorithm as ta
-
-    knots = _densify(path, cfg.knot_spacing)
-    ss = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(knots, axis=0), axis=1))])
-    geometric = toppra.SplineInterpolator(ss, knots)
-    # the knots and the midpoints between them: the spline's curvature lives at the knots
-    gridpoints = np.sort(np.concatenate([ss, 0.5 * (ss[:-1] + ss[1:])]))
-    if gridpoints.shape[0] > cfg.max_gridpoints:
-        gridpoints = np.linspace(0.0, ss[-1], cfg.max_gridpoints)
-    constraints = list(_constraints(tuple(limits.velocity.tolist()), tuple(limits.acceleration.tolist())))
-    if limits.body is not None:
-        from bmmplan.motion.body_constraints import BodyAccelerationConstraint, BodyVelocityConstraint
-
-        n = path.shape[1]
-        constraints += [BodyVelocityConstraint(limits.body, n), BodyAccelerationConstraint(limits.body, n)]
-    solver = ta.TOPPRA(constraints, geometric, gridpoints=gridpoints, solver_wrapper="seidel")
-    with np.errstate(divide="ignore", invalid="ignore"):
-        solver.compute_parameterization(0.0, 0.0)
-    data = solver.problem_data
-    if data.return_code != ta.ParameterizationReturnCode.Ok:
-        return None
-    grid, sd = np.asarray(data.gridpoints, dtype=float), np.asarray(data.sd_vec, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # the time at each grid point: the parameter's rate changes linearly in time between them
-        ts = np.concatenate([[0.0], np.cumsum(2.0 * np.diff(grid) / (sd[:-1] + sd[1:]))])
-    duration = float(ts[-1])
-    if not math.isfinite(duration) or duration <= 0.0:
-        return None
-    times = np.linspace(0.0, duration, max(2, math.ceil(duration / cfg.sample_dt) + 1))
-    pos, vel, acc = _constant_acceleration(geometric, grid, sd, ts, times)
-    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel)) and np.all(np.isfinite(acc))):
-        return None
-    return times, pos, vel, acc
-
-
-def _constant_acceleration(
-    path: Callable[..., FloatArray], grid: FloatArray, sd: FloatArray, ts: FloatArray, times: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Positions, velocities and accelerations at ``times`` along ``path`` (a geometric
-    path, ``path(s, order)``) whose parameter ``s`` accelerates constantly between the
-    grid points (rate ``sd`` there, reached at times ``ts``): TOPP-RA's constant-acceleration
-    parametrisation, evaluated at every sample at once (TOPP-RA's own evaluates
-    sample by sample, once per derivative order: a third of the timing's time)."""
-    us = 0.5 * np.diff(sd**2) / np.diff(grid)
-    k = np.clip(np.searchsorted(ts, times, side="right") - 1, 0, us.size - 1)
-    dt = times - ts[k]
-    s = grid[k] + dt * sd[k] + 0.5 * dt**2 * us[k]
-    v, u = sd[k] + dt * us[k], us[k]
-    pos = np.atleast_2d(np.asarray(path(s), dtype=float))
-    first = np.atleast_2d(np.asarray(path(s, 1), dtype=float))
-    second = np.atleast_2d(np.asarray(path(s, 2), dtype=float))
-    return pos, first * v[:, None], second * v[:, None] ** 2 + first * u[:, None]
-
-
-@functools.lru_cache(maxsize=64)
-def _constraints(vlim: tuple[float, ...], alim: tuple[float, ...]) -> tuple[object, object]:
-    """TOPP-RA's velocity and acceleration constraints for these limits, built once:
-    they hold no path, and building one formats its limits as text (about 2 ms)."""
-    import toppra.constraint as tc
-
-    return (
-        tc.JointVelocityConstraint(np.column_stack([np.negative(vlim), vlim])),
-        tc.JointAccelerationConstraint(
-            np.column_stack([np.negative(alim), alim]),
-            discretization_scheme=tc.DiscretizationType.Interpolation,
-        ),
-    )
-
-
 def _spline_inside(
     path: FloatArray,
     bounds: tuple[FloatArray, FloatArray],
-    limits: _Limits,
+    limits: RateLimits,
     cfg: TimingSettings,
     splits: int,
 ) -> Samples | None:
@@ -331,10 +244,10 @@ def _spline_inside(
         The samples, or ``None`` when TOPP-RA finds no parameterisation of
         ``path`` or its spline leaves the limits and cannot be split.
     """
-    timed = _toppra(path, limits, cfg)
+    timed = toppra_samples(path, limits, cfg.knot_spacing, cfg.max_gridpoints, cfg.sample_dt)
     if timed is None:
         return None
-    timed = _within_limits(*timed, limits)
+    timed = within_limits(*timed, limits)
     lower, upper = np.minimum(bounds[0], path.min(axis=0)), np.maximum(bounds[1], path.max(axis=0))
     excess = np.maximum(lower - timed[1], timed[1] - upper)
     if float(np.max(excess)) <= SAME:
@@ -361,22 +274,3 @@ def _chain(pieces: list[Samples]) -> Samples:
         vel.append(piece[2][1:])
         acc.append(piece[3][1:])
     return np.concatenate(times), np.vstack(pos), np.vstack(vel), np.vstack(acc)
-
-
-def _within_limits(
-    times: FloatArray, pos: FloatArray, vel: FloatArray, acc: FloatArray, limits: _Limits
-) -> Samples:
-    """Slow the whole trajectory down uniformly where a sample exceeds a limit (TOPP-RA grid effects)."""
-    v_ratio, a_ratio = (
-        float(np.max(np.abs(vel) / limits.velocity)),
-        float(np.max(np.abs(acc) / limits.acceleration)),
-    )
-    if limits.body is not None:
-        u, du = body_rates(limits.body, pos, vel, acc)
-        v_ratio = max(v_ratio, float(np.max(np.abs(u) / limits.body.velocity)))
-        a_ratio = max(a_ratio, float(np.max(np.abs(du) / limits.body.acceleration)))
-    ratio = max(1.0, v_ratio, math.sqrt(a_ratio))
-    if ratio <= 1.0:
-        return times, pos, vel, acc
-    logger.debug("timing: stretching the trajectory by %.4f to respect the limits at every sample", ratio)
-    return times * ratio, pos, vel / ratio, acc / ratio**2

@@ -29,8 +29,8 @@ The base's x and y limits hold in the base's own frame
 (:mod:`bmmplan.robot.body_limits`): where the base drives, TOPP-RA bounds its own
 velocity and acceleration along the path (:mod:`bmmplan.motion.body_constraints`),
 and stop-and-go keeps them at every yaw a segment passes; the world axes only
-carry the limits these imply. A drive along a diagonal takes as long as one
-along an axis, and a plan in a rotated world as long as in the original. One
+carry the limits these imply. A drive takes as long whichever way the world's
+axes point, and a plan in a rotated world as long as in the original. One
 straight segment that turns the base while it drives is timed both ways: there
 the trapezoid, bounded by the segment's worst yaw, is no longer time-optimal.
 """
@@ -38,7 +38,6 @@ the trapezoid, bounded by the segment's worst yaw, is no longer time-optimal.
 from __future__ import annotations
 
 import enum
-import functools
 import logging
 import time
 from dataclasses import dataclass
@@ -200,13 +199,8 @@ def _limits(
     if np.isin(base[:2], moving).any():
         moving = np.union1d(moving, base)
         body = BodyLimits.of(robot, cfg.velocity_scale, cfg.acceleration_scale).within(moving)
-    vel, acc = _world_limits(robot)
+    vel, acc = world_limits(robot)
     return RateLimits(vel[moving] * cfg.velocity_scale, acc[moving] * cfg.acceleration_scale, body), moving
-
-
-@functools.lru_cache(maxsize=8)
-def _world_limits(robot: Robot) -> tuple[FloatArray, FloatArray]:
-    return world_limits(robot)
 
 
 def _full(robot: Robot, path: FloatArray, moving: npt.NDArray[np.intp], samples: Samples) -> Trajectory:

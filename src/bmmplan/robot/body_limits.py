@@ -26,6 +26,7 @@ at one world axis at a time (a lower bound, a jump between samples).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -90,16 +91,18 @@ def body_rates(
     return u, du
 
 
+@functools.lru_cache(maxsize=8)
 def world_limits(robot: Robot) -> tuple[FloatArray, FloatArray]:
-    """Per-joint velocity and acceleration limits, shape (nq,) each, that hold on every
-    world axis: the robot's own, but for the base's x and y those their body-frame
-    limits imply (module docstring)."""
+    """Per-joint velocity and acceleration limits, shape (nq,) each (read-only), that hold
+    on every world axis: the robot's own, but for the base's x and y those their
+    body-frame limits imply (module docstring)."""
     limits = BodyLimits.of(robot)
     x, y, _ = limits.columns
     vel, acc = robot.velocity_limit.copy(), robot.acceleration_limit.copy()
     speed = math.hypot(*limits.velocity.tolist())
     vel[[x, y]] = speed
     acc[[x, y]] = math.hypot(*limits.acceleration.tolist()) + limits.turn_rate * speed
+    vel.flags.writeable = acc.flags.writeable = False
     return vel, acc
 
 

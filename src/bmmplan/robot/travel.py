@@ -141,7 +141,7 @@ def passing_time(
     if qs.shape[0] < 2 or not indices:
         return 0.0
     turning = _turning(robot)
-    vel, acc = _world_limits(robot)
+    vel, acc = world_limits(robot)
     best = 0.0
     columns = np.diff(qs[:, list(indices)], axis=0).T.tolist()
     for j, legs in zip(indices, columns, strict=True):
@@ -158,11 +158,6 @@ def passing_time(
         length = float(np.sum(np.hypot(*np.diff(qs[:, [x, y]], axis=0).T)))
         best = max(best, _runs_time([length] if length > 1e-12 else [], speed, rate, rest_first, rest_last))
     return best
-
-
-@functools.lru_cache(maxsize=8)
-def _world_limits(robot: Robot) -> tuple[FloatArray, FloatArray]:
-    return world_limits(robot)
 
 
 def _runs(legs: list[float]) -> list[float]:

@@ -31,6 +31,9 @@ PAPER_GRADE = {
 }
 # a scenario and seed (outside the benchmark's 0-2) whose full-mode search meets a real motion failure
 MOTION_FAILURE_CASE = ("fig1_attach_board", 5)
+# a transit that fails for real needs a tight budget: with the default 40,000 collision checks
+# per agent every window of seeds 0-28 plans at once (the base's limits in its own frame)
+REAL_FAILURE = ("fig1_attach_board", 2, 1500)  # scenario, seed, p2p checks per agent
 REACH = 1.6  # [m] an obstacle within this of an object's pose (in the floor plane) is near the work
 
 
@@ -82,15 +85,12 @@ def test_a_paper_grade_scenario_solves_with_a_valid_plan(name: str, robot: Robot
     assert report.valid, [str(v) for v in report.violations]
 
 
-def _deterministic(seed: int, mode: Mode = Mode.FULL) -> SearchSettings:
-    """A search whose point-to-point budget is its collision checks, not a busy machine's clock."""
+def _deterministic(seed: int, mode: Mode = Mode.FULL, checks: int | None = None) -> SearchSettings:
+    """A search whose point-to-point budget is its collision checks (``checks`` per agent, or
+    the default), not a busy machine's clock."""
     motion = MotionSettings()
-    return SearchSettings(
-        mode=mode,
-        seed=seed,
-        time_limit=600,
-        motion=replace(motion, p2p=replace(motion.p2p, time_per_agent=60.0)),
-    )
+    p2p = replace(motion.p2p, time_per_agent=60.0, checks_per_agent=checks or motion.p2p.checks_per_agent)
+    return SearchSettings(mode=mode, seed=seed, time_limit=600, motion=replace(motion, p2p=p2p))
 
 
 def _windows_planned(search: TwoLayerSearch, problem: Problem) -> list[tuple[int, bool]]:
@@ -114,10 +114,10 @@ def test_a_real_motion_failure_is_recovered_from(robot: Robot) -> None:
     search marks that node failed and goes on to a valid plan. The arm that picked the board
     must hold it, so window 2 has no other branch: the search backs up to window 1, whose new
     branch is planned again (no cached window applies; the caching itself is tested with an
-    injected failure in tests/test_ablation.py)."""
-    name, seed = MOTION_FAILURE_CASE
+    injected failure in tests/test_ablation.py). The transits get 1,500 collision checks per agent."""
+    name, seed, checks = REAL_FAILURE
     problem = load_problem(scenario_path(name))
-    search = TwoLayerSearch(problem, robot, _deterministic(seed))
+    search = TwoLayerSearch(problem, robot, _deterministic(seed, checks=checks))
     outcomes = _windows_planned(search, problem)
     result = search.run()
     assert result.plan is not None

@@ -24,16 +24,22 @@ pass the limit by a fraction of a milliradian. Clipping the positions there
 would leave the velocities saying the joint still moves, a trajectory no
 controller can follow. Instead the path is split at the waypoint nearest the
 worst excursion and the pieces are timed on their own, meeting at rest there.
+
+The base's x and y limits hold in the base's own frame
+(:mod:`bmmplan.robot.body_limits`): where the base drives, TOPP-RA bounds its own
+velocity and acceleration along the path (:mod:`bmmplan.motion.body_constraints`),
+and stop-and-go keeps them at every yaw a segment passes; the world axes only
+carry the limits these imply. A drive takes as long whichever way the world's
+axes point, and a plan in a rotated world as long as in the original. One
+straight segment that turns the base while it drives is timed both ways: there
+the trapezoid, bounded by the segment's worst yaw, is no longer time-optimal.
 """
 
 from __future__ import annotations
 
 import enum
-import functools
 import logging
-import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,8 +47,11 @@ import numpy.typing as npt
 
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
+from bmmplan.motion.spline_timing import RateLimits, toppra_samples, within_limits
 from bmmplan.motion.stop_and_go import SAME, Samples, stop_and_go, stop_and_go_duration
-from bmmplan.paths.result import Trajectory, hold, limit_ratios, subdivided
+from bmmplan.paths.result import Trajectory, hold, limit_ratios
+from bmmplan.robot.agents import Agent
+from bmmplan.robot.body_limits import BodyLimits, world_limits
 from bmmplan.robot.robot import Robot
 
 logger = logging.getLogger(__name__)
@@ -148,11 +157,12 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     if p.shape[0] < 2 or moving.size == 0:
         trivial = hold(p[0], 0.0)
         return TimingResult(TimingStatus.SUCCESS, TimingMethod.NONE, trivial, time.perf_counter() - t0)
-    vlim = robot.velocity_limit[moving] * cfg.velocity_scale
-    alim = robot.acceleration_limit[moving] * cfg.acceleration_scale
+    limits, moving = _limits(robot, moving, cfg)
     sub = p[:, moving]
-    if p.shape[0] == 2:  # one straight segment: the trapezoid is the time-optimal profile there
-        samples = stop_and_go(sub, vlim, alim, cfg.sample_dt)
+    body = limits.body
+    turns_while_driving = body is not None and bool(np.ptp(sub[:, body.columns[2]]) > SAME)
+    if p.shape[0] == 2 and not turns_while_driving:  # one straight segment: the trapezoid is time-optimal
+        samples = stop_and_go(sub, *limits[:2], cfg.sample_dt, body)
         trajectory = _full(robot, p, moving, samples)
         return TimingResult(
             TimingStatus.SUCCESS, TimingMethod.STOP_AND_GO, trajectory, time.perf_counter() - t0
@@ -163,7 +173,7 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     turns = robot.wrapping[moving]  # any angle: the path is unwrapped, no bound to keep
     bounds = (np.where(turns, -np.inf, robot.lower[moving]), np.where(turns, np.inf, robot.upper[moving]))
     try:
-        optimal = _spline_inside(sub, bounds, vlim, alim, cfg, _MAX_SPLITS) if cfg.spline else None
+        optimal = _spline_inside(sub, bounds, limits, cfg, _MAX_SPLITS) if cfg.spline else None
     except (ValueError, RuntimeError, ArithmeticError, toppra.exceptions.ToppraError) as exc:
         optimal, message = None, f"TOPP-RA raised {type(exc).__name__}: {exc}"
     if optimal is None and not cfg.spline:
@@ -171,12 +181,26 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
     if optimal is None:
         status, message = TimingStatus.FALLBACK, message or "TOPP-RA found no parameterisation"
         logger.debug("timing fallback: %s", message)
-    if optimal is not None and optimal[0][-1] <= stop_and_go_duration(sub, vlim, alim):
+    if optimal is not None and optimal[0][-1] <= stop_and_go_duration(sub, *limits):
         method, samples = TimingMethod.TOPPRA, optimal
     else:
-        method, samples = TimingMethod.STOP_AND_GO, stop_and_go(sub, vlim, alim, cfg.sample_dt)
+        method, samples = TimingMethod.STOP_AND_GO, stop_and_go(sub, *limits[:2], cfg.sample_dt, body)
     trajectory = _full(robot, p, moving, samples)
     return TimingResult(status, method, trajectory, time.perf_counter() - t0, message)
+
+
+def _limits(
+    robot: Robot, moving: npt.NDArray[np.intp], cfg: TimingSettings
+) -> tuple[RateLimits, npt.NDArray[np.intp]]:
+    """The limits of the ``moving`` joints, scaled; where the base drives, its three
+    joints join them (its own frame turns with the yaw, moving or not)."""
+    base = np.asarray(robot.indices(Agent.BASE))
+    body = None
+    if np.isin(base[:2], moving).any():
+        moving = np.union1d(moving, base)
+        body = BodyLimits.of(robot, cfg.velocity_scale, cfg.acceleration_scale).within(moving)
+    vel, acc = world_limits(robot)
+    return RateLimits(vel[moving] * cfg.velocity_scale, acc[moving] * cfg.acceleration_scale, body), moving
 
 
 def _full(robot: Robot, path: FloatArray, moving: npt.NDArray[np.intp], samples: Samples) -> Trajectory:
@@ -195,83 +219,10 @@ def _full(robot: Robot, path: FloatArray, moving: npt.NDArray[np.intp], samples:
     return Trajectory(times, full, dvel, dacc)
 
 
-def _densify(path: FloatArray, spacing: float) -> FloatArray:
-    """Subdivide each segment evenly so that no two consecutive points are more than ``spacing`` apart."""
-    return np.vstack([path[:1], subdivided(path, spacing)[1]])
-
-
-def _toppra(path: FloatArray, vlim: FloatArray, alim: FloatArray, cfg: TimingSettings) -> Samples | None:
-    """TOPP-RA on the moving joints; ``None`` when it finds no parameterisation."""
-    import toppra
-    import toppra.algorithm as ta
-
-    knots = _densify(path, cfg.knot_spacing)
-    ss = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(knots, axis=0), axis=1))])
-    geometric = toppra.SplineInterpolator(ss, knots)
-    # the knots and the midpoints between them: the spline's curvature lives at the knots
-    gridpoints = np.sort(np.concatenate([ss, 0.5 * (ss[:-1] + ss[1:])]))
-    if gridpoints.shape[0] > cfg.max_gridpoints:
-        gridpoints = np.linspace(0.0, ss[-1], cfg.max_gridpoints)
-    constraints = _constraints(tuple(vlim.tolist()), tuple(alim.tolist()))
-    solver = ta.TOPPRA(list(constraints), geometric, gridpoints=gridpoints, solver_wrapper="seidel")
-    with np.errstate(divide="ignore", invalid="ignore"):
-        solver.compute_parameterization(0.0, 0.0)
-    data = solver.problem_data
-    if data.return_code != ta.ParameterizationReturnCode.Ok:
-        return None
-    grid, sd = np.asarray(data.gridpoints, dtype=float), np.asarray(data.sd_vec, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # the time at each grid point: the parameter's rate changes linearly in time between them
-        ts = np.concatenate([[0.0], np.cumsum(2.0 * np.diff(grid) / (sd[:-1] + sd[1:]))])
-    duration = float(ts[-1])
-    if not math.isfinite(duration) or duration <= 0.0:
-        return None
-    times = np.linspace(0.0, duration, max(2, math.ceil(duration / cfg.sample_dt) + 1))
-    pos, vel, acc = _constant_acceleration(geometric, grid, sd, ts, times)
-    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel)) and np.all(np.isfinite(acc))):
-        return None
-    return times, pos, vel, acc
-
-
-def _constant_acceleration(
-    path: Callable[..., FloatArray], grid: FloatArray, sd: FloatArray, ts: FloatArray, times: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Positions, velocities and accelerations at ``times`` along ``path`` (a geometric
-    path, ``path(s, order)``) whose parameter ``s`` accelerates constantly between the
-    grid points (rate ``sd`` there, reached at times ``ts``): TOPP-RA's constant-acceleration
-    parametrisation, evaluated at every sample at once (TOPP-RA's own evaluates
-    sample by sample, once per derivative order: a third of the timing's time)."""
-    us = 0.5 * np.diff(sd**2) / np.diff(grid)
-    k = np.clip(np.searchsorted(ts, times, side="right") - 1, 0, us.size - 1)
-    dt = times - ts[k]
-    s = grid[k] + dt * sd[k] + 0.5 * dt**2 * us[k]
-    v, u = sd[k] + dt * us[k], us[k]
-    pos = np.atleast_2d(np.asarray(path(s), dtype=float))
-    first = np.atleast_2d(np.asarray(path(s, 1), dtype=float))
-    second = np.atleast_2d(np.asarray(path(s, 2), dtype=float))
-    return pos, first * v[:, None], second * v[:, None] ** 2 + first * u[:, None]
-
-
-@functools.lru_cache(maxsize=64)
-def _constraints(vlim: tuple[float, ...], alim: tuple[float, ...]) -> tuple[object, object]:
-    """TOPP-RA's velocity and acceleration constraints for these limits, built once:
-    they hold no path, and building one formats its limits as text (about 2 ms)."""
-    import toppra.constraint as tc
-
-    return (
-        tc.JointVelocityConstraint(np.column_stack([np.negative(vlim), vlim])),
-        tc.JointAccelerationConstraint(
-            np.column_stack([np.negative(alim), alim]),
-            discretization_scheme=tc.DiscretizationType.Interpolation,
-        ),
-    )
-
-
 def _spline_inside(
     path: FloatArray,
     bounds: tuple[FloatArray, FloatArray],
-    vlim: FloatArray,
-    alim: FloatArray,
+    limits: RateLimits,
     cfg: TimingSettings,
     splits: int,
 ) -> Samples | None:
@@ -287,10 +238,10 @@ def _spline_inside(
         The samples, or ``None`` when TOPP-RA finds no parameterisation of
         ``path`` or its spline leaves the limits and cannot be split.
     """
-    timed = _toppra(path, vlim, alim, cfg)
+    timed = toppra_samples(path, limits, cfg.knot_spacing, cfg.max_gridpoints, cfg.sample_dt)
     if timed is None:
         return None
-    timed = _within_limits(*timed, vlim, alim)
+    timed = within_limits(*timed, limits)
     lower, upper = np.minimum(bounds[0], path.min(axis=0)), np.maximum(bounds[1], path.max(axis=0))
     excess = np.maximum(lower - timed[1], timed[1] - upper)
     if float(np.max(excess)) <= SAME:
@@ -301,8 +252,8 @@ def _spline_inside(
     k = 1 + int(np.argmin(np.linalg.norm(path[1:-1] - worst, axis=1)))
     logger.debug("timing: the spline passes a joint limit by %.3g; split at waypoint %d", np.max(excess), k)
     pieces = [
-        _spline_inside(piece, bounds, vlim, alim, cfg, splits - 1)
-        or stop_and_go(piece, vlim, alim, cfg.sample_dt)
+        _spline_inside(piece, bounds, limits, cfg, splits - 1)
+        or stop_and_go(piece, *limits[:2], cfg.sample_dt, limits.body)
         for piece in (path[: k + 1], path[k:])
     ]
     return _chain(pieces)
@@ -317,14 +268,3 @@ def _chain(pieces: list[Samples]) -> Samples:
         vel.append(piece[2][1:])
         acc.append(piece[3][1:])
     return np.concatenate(times), np.vstack(pos), np.vstack(vel), np.vstack(acc)
-
-
-def _within_limits(
-    times: FloatArray, pos: FloatArray, vel: FloatArray, acc: FloatArray, vlim: FloatArray, alim: FloatArray
-) -> Samples:
-    """Slow the whole trajectory down uniformly where a sample exceeds a limit (TOPP-RA grid effects)."""
-    ratio = max(1.0, float(np.max(np.abs(vel) / vlim)), math.sqrt(float(np.max(np.abs(acc) / alim))))
-    if ratio <= 1.0:
-        return times, pos, vel, acc
-    logger.debug("timing: stretching the trajectory by %.4f to respect the limits at every sample", ratio)
-    return times * ratio, pos, vel / ratio, acc / ratio**2

@@ -188,3 +188,20 @@ def test_improving_keeps_the_first_plan_and_a_count_budget_is_deterministic(
     a, b = (r.plan for r in runs)
     assert a is not None and b is not None and a.assignment() == b.assignment()
     assert np.array_equal(a.trajectory.positions, b.trajectory.positions)
+
+
+def test_the_default_improvement_stops_at_a_plan_near_its_lower_bound(
+    board: Problem, robot: Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With the default budget (improve_time None), a first plan within the near-bound factor of
+    its lower bound ends the search there: no assignment is planned after it."""
+    import bmmplan.search_setup as setup
+
+    settings = SearchSettings(seed=0, spatial=FAST, improve_time=None, time_limit=NO_LIMIT)
+    monkeypatch.setattr(setup, "AUTO_IMPROVE_NEAR_BOUND", 1e9)  # every plan is near its bound
+    run = TwoLayerSearch(board, robot, settings).run()
+    assert run.plan is not None and run.bound is not None and run.first_plan is run.plan
+    assert run.plans_found == 1 and run.improve_assignments == 0
+    assert setup.near_bound(run.plan.cost, run.bound.value)
+    monkeypatch.setattr(setup, "AUTO_IMPROVE_NEAR_BOUND", 1.0)
+    assert not setup.near_bound(run.bound.value * 1.01, run.bound.value)

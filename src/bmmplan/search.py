@@ -49,7 +49,14 @@ from bmmplan.search_result import (
     collect_stats,
     infeasibility_report,
 )
-from bmmplan.search_setup import Components, Mode, SearchSettings, auto_improve_time, build_components
+from bmmplan.search_setup import (
+    Components,
+    Mode,
+    SearchSettings,
+    auto_improve_time,
+    build_components,
+    near_bound,
+)
 from bmmplan.world.state import WorldState
 
 logger = logging.getLogger(__name__)
@@ -288,9 +295,13 @@ class TwoLayerSearch:
         return s.mode is Mode.ORACLE or (s.improve_assignments <= 0 and s.improve_time == 0)
 
     def _improved_enough(self, loop: _Loop, now: float) -> bool:
-        """True when the improvement budget after the first plan is spent."""
+        """True when the improvement budget after the first plan is spent, or, with the
+        default budget (``improve_time`` None), when the best plan is near its lower bound."""
         if self.settings.improve_assignments > 0:
             return loop.tried_after_first >= self.settings.improve_assignments
+        best, bound = loop.best, loop.best_bound
+        if self.settings.improve_time is None and best is not None and bound is not None:
+            return now > loop.improve_until or near_bound(best.cost, bound.value)
         return now > loop.improve_until
 
     def _deadline(self, loop: _Loop) -> float:

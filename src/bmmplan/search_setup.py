@@ -136,6 +136,7 @@ class SearchSettings:
 AUTO_IMPROVE_FACTOR = 2.0  # the default budget: twice the first plan's search time,
 AUTO_IMPROVE_MIN_S = 2.0  # but at least 2 s
 AUTO_IMPROVE_MAX_S = 10.0  # and at most 10 s
+AUTO_IMPROVE_NEAR_BOUND = 1.25  # and no longer once the plan is within 25% of its lower bound
 
 
 def auto_improve_time(first_plan_s: float) -> float:
@@ -143,6 +144,16 @@ def auto_improve_time(first_plan_s: float) -> float:
     twice that, within 2-10 s (a user who waited for the first plan waits about as long
     again, never more than 10 s for a plan that is already valid)."""
     return min(AUTO_IMPROVE_MAX_S, max(AUTO_IMPROVE_MIN_S, AUTO_IMPROVE_FACTOR * first_plan_s))
+
+
+def near_bound(cost: float, bound: float) -> bool:
+    """True when a plan's execution time ``cost`` [s] is within :data:`AUTO_IMPROVE_NEAR_BOUND`
+    of its lower bound ``bound`` [s]. The default improvement stops there: such a plan
+    is close to the least time its own key frames allow, and the few seconds the
+    improvement costs are spent only where it has room to help (other key frames
+    may still be quicker; an explicit budget, ``improve_time`` or
+    ``improve_assignments``, keeps searching for them)."""
+    return cost <= AUTO_IMPROVE_NEAR_BOUND * bound
 
 
 @dataclass

@@ -76,8 +76,8 @@ def solve(
             "--improve",
             help=escape(
                 "After the first plan, look for a faster one this long [s]; 0: the first plan only. "
-                "Default: twice the first plan's search time, within 2-10 s "
-                "(the plan then depends on the machine's speed)."
+                "Default: twice the first plan's search time, within 2-10 s, or until a plan "
+                "is within 1.25x its lower bound (the plan then depends on the machine's speed)."
             ),
             show_default=False,
         ),

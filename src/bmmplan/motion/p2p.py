@@ -230,14 +230,34 @@ def _state(space: ob.StateSpace, values: FloatArray) -> ob.State:
 def _validity(
     robot: Robot, checker: CollisionChecker, q_full: FloatArray, idx: list[int], frame: BaseFrame
 ) -> Callable[[ob.State], bool]:
+    """OMPL's validity callback: the state (in ``frame``) set into ``q_full`` and checked.
+
+    It runs for every state OMPL checks (thousands a query), so it converts in plain
+    floats: only the base's x, y and yaw leave the frame, and only the base's x, y
+    can leave the joint limits (the box turned into the world may reach past them;
+    the space's bounds keep every other joint within its own).
+    """
     n, where = len(idx), np.asarray(idx)
-    lo, hi = robot.lower[where], robot.upper[where]
-    turns = robot.wrapping[where]
+    if not frame.base:
+
+        def valid_arms(state: ob.State) -> bool:
+            q_full[where] = state[0:n]  # a slice of the state: a list, faster than element by element
+            return checker.is_valid(q_full)
+
+        return valid_arms
+    bx, by, byaw = frame.base
+    ix, iy = idx[bx], idx[by]
+    (c, ms), (s, _) = frame.rot
+    ox, oy = (float(v) for v in frame.origin)
+    lo_x, hi_x, lo_y, hi_y = robot.lower[ix], robot.upper[ix], robot.lower[iy], robot.upper[iy]
 
     def valid(state: ob.State) -> bool:
-        values = frame.world(state[0:n])  # a slice of the state: a list, faster than element by element
-        if np.any(~turns & ((values < lo) | (values > hi))):
+        values = state[0:n]
+        x, y = values[bx], values[by]
+        wx, wy = x * c + y * ms + ox, x * s + y * c + oy
+        if not (lo_x <= wx <= hi_x and lo_y <= wy <= hi_y):
             return False  # the base's box in the start's frame may reach past its x, y limits
+        values[bx], values[by], values[byaw] = wx, wy, values[byaw] + frame.yaw
         q_full[where] = values
         return checker.is_valid(q_full)
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import enum
-import importlib
 import logging
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -15,6 +14,7 @@ from bmmplan.assignment.spatial import SpatialChecker, SpatialSettings
 from bmmplan.assignment.tree import AssignmentTree
 from bmmplan.errors import ProblemError
 from bmmplan.geometry import FloatArray
+from bmmplan.motion.toppra_loader import load_toppra
 from bmmplan.motion.window import MotionSettings, WindowPlanner
 from bmmplan.problem.build import start_configuration
 from bmmplan.problem.model import Problem
@@ -207,9 +207,9 @@ def build_components(problem: Problem, robot: Robot, settings: SearchSettings) -
     q0 = start_configuration(problem, robot)  # checks the start against the robot
     check_start_free(problem, robot, q0)
     if motion_settings.timing.spline:
-        # TOPP-RA loads SciPy's interpolation and matplotlib (about 0.8 s): a one-off
+        # TOPP-RA loads SciPy's interpolation (matplotlib is kept out): a one-off
         # cost of the process, paid here, in the set-up, rather than by the first plan
-        importlib.import_module("toppra")
+        load_toppra()
     return Components(
         start=WorldState.initial(problem, q0 if tech.spatial else None),
         motion_start=WorldState.initial(problem, q0),

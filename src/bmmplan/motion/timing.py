@@ -42,6 +42,7 @@ import numpy.typing as npt
 from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
 from bmmplan.motion.stop_and_go import SAME, Samples, stop_and_go, stop_and_go_duration
+from bmmplan.motion.toppra_loader import load_toppra
 from bmmplan.paths.result import Trajectory, hold, limit_ratios, subdivided
 from bmmplan.robot.robot import Robot
 
@@ -158,7 +159,7 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
             TimingStatus.SUCCESS, TimingMethod.STOP_AND_GO, trajectory, time.perf_counter() - t0
         )
     status, message = TimingStatus.SUCCESS, ""
-    import toppra  # lazily: toppra imports matplotlib, which the core must not load
+    toppra = load_toppra()  # lazily, and without the matplotlib that toppra imports
 
     turns = robot.wrapping[moving]  # any angle: the path is unwrapped, no bound to keep
     bounds = (np.where(turns, -np.inf, robot.lower[moving]), np.where(turns, np.inf, robot.upper[moving]))

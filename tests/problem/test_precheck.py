@@ -54,7 +54,9 @@ def test_a_grasp_7_mm_inside_the_table_is_named_with_its_task_grasp_and_pair(
     assert "grasp low" in fatal[0].message and "inside table" in fatal[0].message
     assert "7 mm" in fatal[0].message
     result = solve(problem, SearchSettings(seed=0, time_limit=60), robot=robot)
-    assert result.status is SearchStatus.INFEASIBLE and result.elapsed_s < 30.0
+    # "at once" by what the search did, not by a wall clock a busy machine stretches
+    assert result.status is SearchStatus.INFEASIBLE and result.stats["trees_built"] == 0
+    assert result.stats["planner_calls"] == 0 and result.stats["spatial_checks"] == 0
     assert result.report is not None and result.report.lines()[0].startswith("cause: pick_tool: ")
     assert "grasp low" in result.report.lines()[0]
 

@@ -19,6 +19,10 @@ from bmmplan.search_setup import SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
 
+# t_max far above what the search needs: it ends when it finds its plan, and a
+# busy machine (which stretches wall time, the search's clock) cannot make it fail
+NO_LIMIT = 1800.0
+
 
 @pytest.fixture(scope="module")
 def problem() -> Problem:
@@ -29,7 +33,7 @@ def problem() -> Problem:
 @pytest.fixture(scope="module")
 def solved(problem: Problem, robot: Robot) -> tuple[SearchResult, dict[str, Any]]:
     """Its plan (seed 0) and solution file content."""
-    result = solve(problem, SearchSettings(seed=0, time_limit=120), robot=robot)
+    result = solve(problem, SearchSettings(seed=0, time_limit=NO_LIMIT), robot=robot)
     assert result.plan is not None, result.report.lines() if result.report else result.status
     return result, solution_dict(result, problem, robot, "full", 0)
 

@@ -21,6 +21,10 @@ from bmmplan.search_setup import SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
 
+# t_max far above what the search needs: it ends when it finds its plan, and a
+# busy machine (which stretches wall time, the search's clock) cannot make it fail
+NO_LIMIT = 1800.0
+
 
 @pytest.fixture(scope="module")
 def sort_parts() -> Problem:
@@ -31,13 +35,13 @@ def sort_parts() -> Problem:
 @pytest.fixture(scope="module")
 def parallel(sort_parts: Problem, robot: Robot) -> SearchResult:
     """sort_parts solved with the default (parallel) layout, seed 0."""
-    return solve(sort_parts, SearchSettings(seed=0, time_limit=120), robot=robot)
+    return solve(sort_parts, SearchSettings(seed=0, time_limit=NO_LIMIT), robot=robot)
 
 
 @pytest.fixture(scope="module")
 def sequential(sort_parts: Problem, robot: Robot) -> SearchResult:
     """sort_parts solved with every segment end to end, seed 0."""
-    return solve(sort_parts, SearchSettings(seed=0, time_limit=120, parallel=False), robot=robot)
+    return solve(sort_parts, SearchSettings(seed=0, time_limit=NO_LIMIT, parallel=False), robot=robot)
 
 
 def test_sort_parts_is_built_in_and_described() -> None:

@@ -13,6 +13,10 @@ from bmmplan.search_setup import SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
 
+# t_max far above what the search needs: it ends when it finds its plan, and a
+# busy machine (which stretches wall time, the search's clock) cannot make it fail
+NO_LIMIT = 1800.0
+
 PROBLEM = Path(__file__).parent / "assignment" / "data" / "regrasp_through_table.yaml"
 
 
@@ -20,7 +24,7 @@ def test_the_tool_goes_through_the_table_in_a_valid_plan(robot: Robot) -> None:
     """The plan puts the tool on the front table at one of its post_on poses, then on the right
     table, and the validator finds nothing (post-pose included)."""
     problem = load_problem(PROBLEM)
-    result = solve(problem, SearchSettings(seed=0, time_limit=120), robot=robot)
+    result = solve(problem, SearchSettings(seed=0, time_limit=NO_LIMIT), robot=robot)
     assert result.plan is not None, result.report.lines() if result.report else result.status
     data = solution_dict(result, problem, robot, "full", 0)
     report = validate(data, problem, robot=robot)

@@ -273,7 +273,10 @@ def test_same_seed_same_plan_across_processes(tmp_path: Path) -> None:
     """Two processes with the same seed write the same assignment and the same trajectory."""
     plans = []
     for run in ("a", "b"):
-        done, _ = _solve(["attach_board", "--seed", "3", "--no-viz", "--out", str(tmp_path / run)])
+        # the first plan only: a timed improvement would make the final plan depend on the
+        # machine's speed (and cost its seconds twice); `--improve-assignments` is tested in-process
+        args = ["attach_board", "--seed", "3", "--no-viz", "--improve", "0", "--out", str(tmp_path / run)]
+        done, _ = _solve(args)
         assert done.returncode == 0, done.stderr
         plans.append(json.loads((tmp_path / run / "solution.json").read_text()))
     assert plans[0]["assignments"] == plans[1]["assignments"]
@@ -296,8 +299,11 @@ def _complete(path: Path) -> bool:
 def _killed_run(out: Path, after: float | None) -> None:
     """Start a solve, SIGKILL it ``after`` seconds in (None: as soon as a temporary file appears)."""
     # its own process group, killed whole: the replay's meshcat server goes with it
+    # the first plan only (--improve 0): the improvement writes nothing, it only stretches the run
     proc = subprocess.Popen(
-        [*CLI, "solve", "attach_board", "--out", str(out)], stdout=subprocess.DEVNULL, start_new_session=True
+        [*CLI, "solve", "attach_board", "--improve", "0", "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        start_new_session=True,
     )
     t0 = time.perf_counter()
     while proc.poll() is None and time.perf_counter() - t0 < 60:

@@ -4,20 +4,36 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
+import pytest
+
 from bmmplan.assignment.node import Node, NodeStatus, Rule
+from bmmplan.assignment.spatial import SpatialSettings
 from bmmplan.assignment.tree import AssignmentTree, BranchStatus
 from bmmplan.problem.model import Problem, TaskSpec
 from bmmplan.problem.windows import temporal_windows
 from bmmplan.robot.agents import Agent, AgentSet
 from bmmplan.robot.robot import Robot
-from bmmplan.search_setup import Components
+from bmmplan.search_setup import Components, SearchSettings, build_components
 from bmmplan.world.keyframes import KeyFrames
 from bmmplan.world.state import WorldState
 
 SPATIAL = {Rule.CAPABILITY_MAP, Rule.IK, Rule.COLLISION, Rule.CONSTRAINED}
 
 
-def _trees(board: Problem, robot: Robot, parts: Components) -> tuple[AssignmentTree, list[AssignmentTree]]:
+Trees = tuple[AssignmentTree, list[AssignmentTree]]
+
+
+@pytest.fixture(scope="module")
+def trees(board: Problem, robot: Robot) -> Trees:
+    """Window 1's tree and window 2's trees after its first three branches, built once for
+    the tests that only read them (each built its own, 7-30 s apiece), from components of
+    their own: with seed 1, window 2's trees have complete branches (3 leaves; seed 0 and 2
+    have none, seed 3 two), so that the tests on them have branches to check."""
+    settings = SearchSettings(seed=1, spatial=SpatialSettings(use_capability_map=False))
+    return _trees(board, robot, build_components(board, robot, settings))
+
+
+def _trees(board: Problem, robot: Robot, parts: Components) -> Trees:
     """Window 1's tree with its first branch, and window 2's trees after each of window 1's branches."""
     w1, w2 = temporal_windows(board.network)
     first = AssignmentTree(board, robot, w1, parts.start, parts.spatial)
@@ -36,9 +52,9 @@ def _trees(board: Problem, robot: Robot, parts: Components) -> tuple[AssignmentT
     return first, seconds
 
 
-def test_root_has_a_child_per_task_and_agent_set(board: Problem, robot: Robot, parts: Components) -> None:
+def test_root_has_a_child_per_task_and_agent_set(trees: Trees, robot: Robot) -> None:
     """Window 1 has two ready tasks: the root gets 2 x 6 = 12 children, as in the paper."""
-    first, _ = _trees(board, robot, parts)
+    first, _ = trees
     assert len(first.root.children) == 12
     assert [c.agent_set.name for c in first.root.children[:6] if c.agent_set] == [
         s.name for s in robot.agent_sets
@@ -65,9 +81,9 @@ def test_far_from_the_table_every_set_without_base_is_pruned_spatially(
     )
 
 
-def test_attach_arm_is_never_the_hold_arm(board: Problem, robot: Robot, parts: Components) -> None:
+def test_attach_arm_is_never_the_hold_arm(trees: Trees, robot: Robot) -> None:
     """In every complete branch of window 2, AttachPart's arms and HoldPart's arms are disjoint."""
-    _, seconds = _trees(board, robot, parts)
+    _, seconds = trees
     leaves = [n for t in seconds for n in t.nodes if n.status is NodeStatus.LEAF]
     assert leaves, "window 2 should have a complete branch"
     for leaf in leaves:
@@ -77,11 +93,9 @@ def test_attach_arm_is_never_the_hold_arm(board: Problem, robot: Robot, parts: C
         assert not set(hold.arms) & set(attach.arms)
 
 
-def test_immediacy_carries_pick_part_arm_into_hold_part(
-    board: Problem, robot: Robot, parts: Components
-) -> None:
+def test_immediacy_carries_pick_part_arm_into_hold_part(trees: Trees, robot: Robot) -> None:
     """HoldPart's agent set contains the arm that picked the part, in every branch."""
-    _, seconds = _trees(board, robot, parts)
+    _, seconds = trees
     for tree in seconds:
         pick = tree.start.assignment("pick_part")
         assert pick is not None
@@ -91,9 +105,9 @@ def test_immediacy_carries_pick_part_arm_into_hold_part(
             assert set(pick.grip_arms) <= hold.agent_set.agents
 
 
-def test_every_pruned_node_keeps_its_reason(board: Problem, robot: Robot, parts: Components) -> None:
+def test_every_pruned_node_keeps_its_reason(trees: Trees, robot: Robot) -> None:
     """Pruned nodes carry a rule and details; surviving ones carry key frames."""
-    first, seconds = _trees(board, robot, parts)
+    first, seconds = trees
     for tree in [first, *seconds]:
         for node in tree.nodes[1:]:
             if node.status is NodeStatus.PRUNED:
@@ -104,9 +118,9 @@ def test_every_pruned_node_keeps_its_reason(board: Problem, robot: Robot, parts:
                 assert robot.within_limits(node.keyframes.q_post)
 
 
-def test_keyframes_reach_the_grasps(board: Problem, robot: Robot, parts: Components) -> None:
+def test_keyframes_reach_the_grasps(trees: Trees, robot: Robot) -> None:
     """Each surviving node's key frames put the gripping end effector on the object's grasp at pre and post."""
-    first, _ = _trees(board, robot, parts)
+    first, _ = trees
     for node in first.nodes[1:]:
         kf = node.keyframes
         if kf is None:

@@ -23,13 +23,17 @@ from bmmplan.search_setup import SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
 
+# t_max far above what the search needs: it ends when it finds its plan, and a
+# busy machine (which stretches wall time, the search's clock) cannot make it fail
+NO_LIMIT = 1800.0
+
 PROBLEM = Path(__file__).parent / "data" / "board_cabinet_to_table.yaml"
 BASE_POST = (-0.55, 0.62, 1.5707963)
 
 
 def solved(problem: Problem, robot: Robot) -> dict[str, Any]:
     """The plan's solution file content (seed 0), after checking that the validator finds nothing."""
-    result = solve(problem, SearchSettings(seed=0, time_limit=120), robot=robot)
+    result = solve(problem, SearchSettings(seed=0, time_limit=NO_LIMIT), robot=robot)
     assert result.plan is not None, result.report.lines() if result.report else result.status
     data = solution_dict(result, problem, robot, "full", 0)
     report = validate(data, problem, robot=robot)

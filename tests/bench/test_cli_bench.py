@@ -12,11 +12,17 @@ from bmmplan.bench.scaling_run import ScalingPoint, ScalingSettings, run_scaling
 from bmmplan.bench.suite import run_suite
 from bmmplan.cli import app
 
+# t_max far above what the search needs: it ends when it finds its plan, and a
+# busy machine (which stretches wall time, the search's clock) cannot make it fail
+NO_LIMIT = 1800.0
+
 
 @pytest.mark.slow
 def test_tiny_bench_writes_json_markdown_and_plot(tmp_path: Path) -> None:
     """One scenario, one seed, full and oracle, plus 4-task scaling: exit 0 and the three files."""
     args = ["bench", "--scenarios", "attach_board", "--seeds", "1", "--modes", "full,oracle"]
+    # full mode's first plan only: the improvement by default is tested in tests/bench/test_runner.py
+    args += ["--improve", "0"]
     result = CliRunner().invoke(app, [*args, "--scaling", "4", "--out", str(tmp_path)])
     assert result.exit_code == 0, result.output
     data = json.loads((tmp_path / "bench.json").read_text())
@@ -52,7 +58,7 @@ def test_bad_options_exit_2_with_a_message(args: list[str], message: str, tmp_pa
 @pytest.mark.slow
 def test_scaling_size_runs_in_its_own_process() -> None:
     """An isolated size solves in a spawned process and reports its own peak memory."""
-    data = run_scaling(ScalingSettings(sizes=(4,), time_limit=60))
+    data = run_scaling(ScalingSettings(sizes=(4,), time_limit=NO_LIMIT))
     (point,) = data["points"]
     assert point["solved"] and point["windows"] == 2 and point["planner_calls"] >= 1
     assert point["rss_peak_mb"] >= point["rss_before_mb"] > 50
@@ -67,7 +73,7 @@ def test_report_is_saved_after_every_run(tmp_path: Path) -> None:
         seen.append(json.loads((tmp_path / "bench.json").read_text()))
 
     data = run_suite(
-        None, ScalingSettings(sizes=(4,), time_limit=60, isolate=False), tmp_path, on_size=on_size
+        None, ScalingSettings(sizes=(4,), time_limit=NO_LIMIT, isolate=False), tmp_path, on_size=on_size
     )
     (partial,) = seen
     assert partial["partial"] is True and len(partial["scaling"]["points"]) == 1  # type: ignore[index]

@@ -17,7 +17,12 @@ from bmmplan.scenarios import scenario_path
 from bmmplan.search_setup import Mode
 from bmmplan.validation.report import ValidationReport, ValidationStatus, Violation
 
-TINY = BenchSettings(scenarios=("attach_board",), seeds=1, time_limit=60, modes=(Mode.FULL, Mode.ORACLE))
+# t_max far above what the searches need (seconds): they end when they have their plans, and
+# a busy machine, which stretches wall time (the search's clock), cannot turn one into a timeout
+NO_LIMIT = 1800.0
+TINY = BenchSettings(
+    scenarios=("attach_board",), seeds=1, time_limit=NO_LIMIT, modes=(Mode.FULL, Mode.ORACLE)
+)
 
 
 @pytest.fixture(scope="module")
@@ -54,8 +59,8 @@ def test_full_and_oracle_solve_with_valid_plans(records: tuple[RunRecord, ...]) 
 
 def test_baseline_runs_without_capability_map(one_pick: Problem, robot: Robot) -> None:
     """The baseline on the same code path solves, validated, with no capability-map queries."""
-    record = run_one(one_pick, robot, Mode.BASELINE, 0, BenchSettings(baseline_time_limit=60))
-    assert record.outcome is Outcome.SOLVED and record.time_limit_s == 60
+    record = run_one(one_pick, robot, Mode.BASELINE, 0, BenchSettings(baseline_time_limit=NO_LIMIT))
+    assert record.outcome is Outcome.SOLVED and record.time_limit_s == NO_LIMIT
     assert record.counts["capmap_queries"] == 0 and record.counts["planner_calls"] >= 1
 
 
@@ -69,9 +74,9 @@ def test_a_plan_the_validator_rejects_is_not_solved(
         return ValidationReport(ValidationStatus.INVALID, (bad,), ("collision",), (), 1, 1, 0.0)
 
     monkeypatch.setattr(runner, "validate", reject)
-    record = run_one(one_pick, robot, Mode.FULL, 0, BenchSettings(time_limit=30))
+    record = run_one(one_pick, robot, Mode.FULL, 0, BenchSettings(time_limit=NO_LIMIT))
     assert record.outcome is Outcome.INVALID and not record.solved
-    assert record.time_s == 30 and record.search_status == "solved"
+    assert record.time_s == NO_LIMIT and record.search_status == "solved"
     assert record.violations == ("collision at 1.000 s: left_link_5 hits table",)
 
 

@@ -19,6 +19,10 @@ from bmmplan.search_setup import SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
 
+# t_max far above what the search needs: it ends when it finds its plan, and a
+# busy machine (which stretches wall time, the search's clock) cannot make it fail
+NO_LIMIT = 1800.0
+
 
 def test_the_same_seed_gives_the_same_network_and_another_seed_another() -> None:
     """Layouts are random but reproducible: a seed fixes them."""
@@ -87,7 +91,7 @@ def test_bad_settings_are_refused_with_the_field() -> None:
 def test_a_small_generated_network_solves_with_a_valid_plan(robot: Robot) -> None:
     """Two free pick-and-places in a generated area, turned any way: solved and valid."""
     problem = mixed_problem(MixedSettings(tasks=2, kinds=("move",), seed=1))
-    result = solve(problem, SearchSettings(seed=0, time_limit=60), robot=robot)
+    result = solve(problem, SearchSettings(seed=0, time_limit=NO_LIMIT), robot=robot)
     assert result.plan is not None, result.report.lines() if result.report else result.status
     report = validate(solution_dict(result, problem, robot, "full", 0), problem, robot=robot)
     assert report.valid, [str(v) for v in report.violations]

@@ -49,6 +49,7 @@ from bmmplan.errors import BmmplanError
 from bmmplan.geometry import FloatArray
 from bmmplan.motion.spline_timing import RateLimits, toppra_samples, within_limits
 from bmmplan.motion.stop_and_go import SAME, Samples, stop_and_go, stop_and_go_duration
+from bmmplan.motion.toppra_loader import load_toppra
 from bmmplan.paths.result import Trajectory, hold, limit_ratios
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.body_limits import BodyLimits, world_limits
@@ -168,7 +169,7 @@ def time_parameterize(robot: Robot, path: FloatArray, settings: TimingSettings |
             TimingStatus.SUCCESS, TimingMethod.STOP_AND_GO, trajectory, time.perf_counter() - t0
         )
     status, message = TimingStatus.SUCCESS, ""
-    import toppra  # lazily: toppra imports matplotlib, which the core must not load
+    toppra = load_toppra()  # lazily, and without the matplotlib that toppra imports
 
     turns = robot.wrapping[moving]  # any angle: the path is unwrapped, no bound to keep
     bounds = (np.where(turns, -np.inf, robot.lower[moving]), np.where(turns, np.inf, robot.upper[moving]))

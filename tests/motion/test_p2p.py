@@ -13,6 +13,7 @@ from bmmplan.errors import BmmplanError
 from bmmplan.geometry import Pose
 from bmmplan.motion import p2p
 from bmmplan.motion.p2p import P2PSettings, plan_p2p, planner_names
+from bmmplan.motion.window import MotionSettings
 from bmmplan.paths.result import MotionStatus, invalid_step, path_length
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.collision import CollisionChecker
@@ -200,20 +201,25 @@ def test_free_straight_line_is_returned_directly(robot: Robot) -> None:
     assert res.ok and res.planner == "direct" and res.waypoints == 2
 
 
-def test_enclosed_goal_times_out(robot: Robot) -> None:
-    """A base goal walled in on every side gives TIMEOUT after the scaled time limit."""
+def _walled_in() -> Scene:
+    """Four walls around the floor at x = 3 m, the robot outside them."""
     walls = [
         ((1.5, 0.0), (0.1, 3.2)),
         ((4.5, 0.0), (0.1, 3.2)),
         ((3.0, 1.55), (3.1, 0.1)),
         ((3.0, -1.55), (3.1, 0.1)),
     ]
-    scene = Scene(
+    return Scene(
         tuple(
             Obstacle(f"wall{k}", Box((sx, sy, 2.0)), Pose.from_xyz_rpy(x, y, 1.0))
             for k, ((x, y), (sx, sy)) in enumerate(walls)
         )
     )
+
+
+def test_enclosed_goal_times_out(robot: Robot) -> None:
+    """A base goal walled in on every side gives TIMEOUT after the scaled time limit."""
+    scene = _walled_in()
     goal = robot.home.copy()
     goal[robot.index_of("base_x")] = 3.0
     cfg = P2PSettings(time_per_agent=0.15)
@@ -238,3 +244,39 @@ def test_ompl_output_goes_to_the_logger_not_the_console(
     assert "RRTConnect" not in out + err and "Random number" not in out + err
     assert any("ompl:" in r.getMessage() for r in caplog.records)
     assert not any("Random number generation" in r.getMessage() for r in caplog.records)
+
+
+class _SlowClock:
+    """A clock that runs ``step`` seconds ahead on every reading: a machine so loaded
+    that each of the planner's iterations takes that long."""
+
+    def __init__(self, step: float) -> None:
+        self.step, self.readings = step, 0
+
+    def perf_counter(self) -> float:
+        self.readings += 1
+        return self.readings * self.step
+
+
+def test_the_motion_layers_planner_stops_on_its_check_budget_however_loaded(
+    robot: Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With the motion layer's settings (its budget cut to 1,000 checks per agent, to be quick)
+    the planner stops on its budget of collision checks, a count: a clock that runs 0.1 s ahead
+    on every reading, far past the 3 s per agent that once stopped it first, gives the same
+    outcome after the same checks."""
+    goal = robot.home.copy()
+    goal[robot.index_of("base_x")] = 3.0
+    cfg = dataclasses.replace(MotionSettings().p2p, checks_per_agent=1000)
+    agents = robot.agent_set_by_name("right+base")
+    runs = []
+    for clock in (None, _SlowClock(0.1)):
+        if clock is not None:
+            monkeypatch.setattr(p2p, "time", clock)
+        checker = CollisionChecker(robot, _walled_in())
+        runs.append(plan_p2p(robot, checker, robot.home, goal, agents, cfg, np.random.default_rng(0)))
+        monkeypatch.undo()
+    idle, busy = runs
+    assert idle.status is MotionStatus.TIMEOUT and busy.status is MotionStatus.TIMEOUT
+    assert busy.collision_checks == idle.collision_checks > 2 * 1000
+    assert clock is not None and clock.readings * clock.step > 2 * 3.0  # past the old limit

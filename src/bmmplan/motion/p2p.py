@@ -12,8 +12,10 @@ is constructed. ``RNG.setLocalSeed`` exists in the Python bindings, but only on
 private, so there is no per-planner seed. We therefore re-seed the global
 generator at the start of every call, from the injected ``numpy.random.Generator``
 (or ``P2PSettings.seed``), before the planner and its samplers are built; the same
-seed then gives the same path, as long as the planner finds it within its time
-limit. OMPL logs "Random number generation already started" on each re-seed after
+seed then gives the same path, as long as the planner stops on its budget of
+collision checks (``P2PSettings.checks_per_agent``, a count: the same however
+busy the machine is) and not on its wall-clock limit, which the motion layer
+sets far above the budget's time as a safety net. OMPL logs "Random number generation already started" on each re-seed after
 the first; the re-seed takes effect all the same (we drop that message). Not
 thread-safe: threads that plan at once share OMPL's generator and log handler.
 
@@ -52,11 +54,13 @@ class P2PSettings:
 
     Attributes:
         planner: an OMPL geometric planner's class name (see :func:`planner_names`).
-        time_per_agent: time limit per moving agent [s]; a call moving k agents
-            gets ``k * time_per_agent`` (1 : 2 : 3 for 1, 2, 3 agents).
+        time_per_agent: wall-clock limit per moving agent [s]; a call moving k
+            agents gets ``k * time_per_agent`` (1 : 2 : 3 for 1, 2, 3 agents).
         checks_per_agent: collision checks per moving agent the search may spend
             (0: no such budget). The planner stops at whichever limit comes first;
-            a budget in checks gives the same answer however busy the machine is.
+            a budget in checks gives the same answer however busy the machine is,
+            so with one, set ``time_per_agent`` well above the budget's time (a
+            safety net that a loaded machine does not reach).
             Roadmap planners that run threads of their own (PRM and kin) get the
             time limit only.
         simplify: shorten the path found: drop the waypoints it can do without,

@@ -70,10 +70,12 @@ class Step(Protocol):
 def _p2p_defaults() -> P2PSettings:
     # Plan at 5 cm / 0.05 rad steps: the planner re-checks its final path at
     # 5 mm, so the coarser search only saves collision checks (about 1.7x faster).
-    # At most 40,000 collision checks per moving agent (about 1 s here; an arm
-    # reaching past the other arm and a held object took 2.5 s at 1 s per agent),
-    # with 3 s per agent (3 : 6 : 9 s) as a backstop on a busy machine.
-    return P2PSettings(resolution=0.05, time_per_agent=3.0, checks_per_agent=40_000)
+    # The search stops after 40,000 collision checks per moving agent (about 1 s
+    # on an idle machine; an arm reaching past the other arm and a held object
+    # took 2.5 s at 1 s per agent): a count, so that the same seed gives the same
+    # path however busy the machine is. 30 s per agent of wall clock is only a
+    # safety net; at 3 s it bit first on a machine at load 6-15 and changed plans.
+    return P2PSettings(resolution=0.05, time_per_agent=30.0, checks_per_agent=40_000)
 
 
 @dataclass(frozen=True)
@@ -333,8 +335,8 @@ class WindowPlanner:
             self.stats.p2p_calls += 1
             if not result.ok:
                 self.stats.p2p_failed += 1
-            if result.status is MotionStatus.TIMEOUT and p2p is not self.settings.p2p:
-                # cut short: not cached
+            if result.status is MotionStatus.TIMEOUT and time.perf_counter() >= self._deadline:
+                # cut short by the search's time limit, not its budget: not cached
                 return MotionFailure(FailureKind.DEADLINE, step.task, "the search's time limit was reached")
             if self.settings.cache:
                 self._p2p_cache[key] = result

@@ -55,8 +55,11 @@ class CarrySettings:
     """Settings of the planned two-arm carry.
 
     Attributes:
-        time_per_agent: OMPL's time limit per moving agent [s].
-        checks_per_agent: validity checks per moving agent OMPL may spend (0: no budget).
+        time_per_agent: OMPL's wall-clock limit per moving agent [s]: a safety net
+            far above what the budget of checks takes, so that a busy machine does
+            not change the path.
+        checks_per_agent: validity checks per moving agent OMPL may spend (0: no
+            budget): a count, the same however busy the machine is.
         resolution: longest step [m, rad] between the states OMPL checks on an edge.
         margin: the object's x, y stay within this of the start and goal [m].
         slack: the base's x, y relative to the object's heading frame stay within this
@@ -67,10 +70,11 @@ class CarrySettings:
             (a state farther out is invalid before any IK).
         tilt_tolerance: the goal's tilt may differ from the start's by this [rad] (the
             IK's own error; the path's last step takes it up).
-        follow_time_per_agent: the follower's time limit per moving agent [s].
+        follow_time_per_agent: the follower's wall-clock limit per moving agent [s]
+            (a safety net: its steps are bounded by the path and its halvings).
     """
 
-    time_per_agent: float = 2.0
+    time_per_agent: float = 20.0
     checks_per_agent: int = 1500
     resolution: float = 0.05
     margin: float = 0.6
@@ -79,7 +83,7 @@ class CarrySettings:
     dip: float = 0.1
     reach: float = 1.2
     tilt_tolerance: float = 0.01
-    follow_time_per_agent: float = 3.0
+    follow_time_per_agent: float = 30.0
 
 
 def plan_carry(

@@ -175,7 +175,9 @@ class ConstrainedSettings:
             tighter tolerance is not met.
         start_tolerance: how far the start's end effectors may be from their
             targets at s = 0 [m]; the rotation tolerance is ten times this in [rad].
-        time_per_agent: time limit per moving agent [s].
+        time_per_agent: wall-clock limit per moving agent [s]: a safety net (the
+            steps are bounded by the path's length and ``max_halvings``), far above
+            what a path takes, so that a busy machine does not change the outcome.
     """
 
     step: float = 0.02
@@ -186,7 +188,7 @@ class ConstrainedSettings:
     resolution: float = 0.02
     step_tolerance: float = 1e-4
     start_tolerance: float = 1e-3
-    time_per_agent: float = 1.0
+    time_per_agent: float = 10.0
 
 
 def plan_constrained(

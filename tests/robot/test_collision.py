@@ -236,3 +236,25 @@ def test_with_self_padding_agrees_with_a_checker_built_with_it(robot: Robot) -> 
         verdicts.append((plain.is_valid(q), valid))
     assert any(p and not d for p, d in verdicts)  # the padding matters somewhere
     assert derived.checks == 301 and plain.checks == 301
+
+
+def _bead_before_the_right_gripper(robot: Robot, gap: float) -> CollisionChecker:
+    """A checker in which the left hand holds a 2 cm bead ``gap`` [m] behind the right
+    gripper's tool point, at home: the bead is 2 cm + ``gap`` from the gripper (for gap in -2..0 cm)."""
+    left, right = robot.ee_pose(robot.home, Agent.LEFT), robot.ee_pose(robot.home, Agent.RIGHT)
+    world = pin.SE3(np.eye(3), right.translation + right.rotation @ np.array([0.0, 0.0, gap]))
+    bead = Attachment("bead", Sphere(0.02), Agent.LEFT, Pose.from_se3(left.inverse() * world))
+    return CollisionChecker(robot, attachments=(bead,))
+
+
+def test_keeping_clear_keeps_a_held_object_off_the_other_arm(robot: Robot) -> None:
+    """A held object 1 mm from the other arm's gripper is no collision, but within a 2 mm
+    clearance, as an obstacle would be (its far end sweeps farther between a path's checks
+    than the hand holding it); 5 mm off it is clear; an end that close lets the pair be."""
+    q = robot.home
+    near = _bead_before_the_right_gripper(robot, -0.019)
+    assert near.is_valid(q)
+    assert near.pair_distance(q, "bead", "right_gripper") == pytest.approx(0.001, abs=1e-6)
+    assert not near.keeping_clear(0.002).is_valid(q)
+    assert near.keeping_clear(0.002, ends=(q,)).is_valid(q)
+    assert _bead_before_the_right_gripper(robot, -0.015).keeping_clear(0.002).is_valid(q)

@@ -83,7 +83,10 @@ class MotionSettings:
     """Settings of the motion layer: its planners, timing and cache.
 
     ``verify_resolution`` [rad, m] is the step at which a timed spline is checked
-    for collision before it is accepted. ``goal_draws_per_agent`` is how many IK
+    for collision before it is accepted: the point-to-point planner's own final
+    check's (a spline checked at 2 cm steps let a held hammer and the other
+    gripper graze 0.2 mm between two checks); a point-to-point path's spline is
+    checked keeping the planner's clearance, as its path was. ``goal_draws_per_agent`` is how many IK
     goals the baseline's planner draws per moving agent before it gives up (see
     :mod:`bmmplan.motion.goals`; 5 take about 1 s per agent on a 2-core machine, what
     its former wall-clock limit gave); ``goal_time_per_agent`` [s] is only a safety
@@ -103,7 +106,7 @@ class MotionSettings:
     p2p: P2PSettings = field(default_factory=_p2p_defaults)
     timing: TimingSettings = field(default_factory=TimingSettings)
     cache: bool = True
-    verify_resolution: float = 0.02
+    verify_resolution: float = 0.005
     goal_draws_per_agent: int = 5
     goal_time_per_agent: float = 10.0
     retreat_lift: float = 0.1
@@ -345,7 +348,8 @@ class WindowPlanner:
                 f"{kind.value} of {step.task} with {agents.name}: {result.status.value} {result.message}"
             )
             return MotionFailure(FailureKind.PATH, step.task, message.strip())
-        return self._timed(step, result.path, state, kind, result.planner, near, agents)
+        clearance = self.settings.p2p.clearance
+        return self._timed(step, result.path, state, kind, result.planner, near, agents, clearance)
 
     def _plan_p2p(
         self,
@@ -381,12 +385,14 @@ class WindowPlanner:
         planner: str,
         checker: CollisionChecker,
         agents: AgentSet | None = None,
+        clearance: float = 0.0,
     ) -> Segment:
-        """The path timed; where the timed spline cuts a corner into a collision,
-        timed stop-and-go along the path itself instead."""
+        """The path timed; where the timed spline cuts a corner into a collision (or
+        closer than ``clearance`` [m] to what the path kept clear of, see
+        :meth:`CollisionChecker.keeping_clear`), timed stop-and-go along the path itself instead."""
         assert step.task is not None and step.agent_set is not None
         key = hashlib.sha1(
-            np.ascontiguousarray(path).tobytes() + self.checkers.key(checker).encode()
+            np.ascontiguousarray(path).tobytes() + f"{self.checkers.key(checker)}|{clearance!r}".encode()
         ).digest()
         traj = self._timing_cache.get(key) if self.settings.cache else None
         if traj is None:
@@ -397,7 +403,8 @@ class WindowPlanner:
             if timed.method is TimingMethod.TOPPRA:
                 # the samples near rest lie far closer together than the resolution
                 res = self.settings.verify_resolution
-                hit = invalid_step(checker, thinned(traj.positions, res), res)
+                probe = checker.keeping_clear(clearance, (path[0], path[-1])) if clearance > 0 else checker
+                hit = invalid_step(probe, thinned(traj.positions, res), res)
                 if hit is not None:
                     exact = dataclasses.replace(self.settings.timing, spline=False)
                     traj = time_parameterize(self.robot, path, exact).trajectory

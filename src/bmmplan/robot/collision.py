@@ -264,11 +264,15 @@ class CollisionChecker:
 
     def keeping_clear(self, clearance: float, ends: Sequence[FloatArray] = ()) -> CollisionChecker:
         """This checker, but a robot link or held object must also stay ``clearance`` [m]
-        (beyond the padding) from every obstacle, except where it is that close at
-        one of ``ends`` already (a gripper at its grasp, a part on its table).
+        (beyond the padding) from every obstacle, and a held object as far from every
+        robot link and other held object it is checked against (the other arm, the
+        holding arm's wrist), except where a pair is that close at one of ``ends``
+        already (a gripper at its grasp, a part on its table).
 
         For planning: a path kept clear of obstacles by a few millimetres at its
-        checked configurations does not graze them between those checks either.
+        checked configurations does not graze them between those checks either;
+        nor does a held object, whose far end sweeps farther between two checks
+        than the gripper holding it, graze the other arm.
         Shares this checker's geometry, and with every other checker derived for the
         same exempt pairs its margins and broad phase (use them one at a time);
         counts its own checks.
@@ -276,12 +280,9 @@ class CollisionChecker:
         other = self._derived()
         gm = self.geometry
         if clearance not in self._probes:
-            first, last = self._robot_count, self._robot_count + len(self.scene.obstacles)
-            world = [
-                k
-                for k, p in enumerate(gm.collisionPairs)
-                if first <= p.first < last or first <= p.second < last
-            ]
+            # every pair with an obstacle or a held object (they come after the robot's links)
+            first = self._robot_count
+            world = [k for k, p in enumerate(gm.collisionPairs) if p.first >= first or p.second >= first]
             self._probes[clearance] = (world, _margined(gm, self.padding, world, clearance))
         world, probe = self._probes[clearance]
         near_ends: set[int] = set()

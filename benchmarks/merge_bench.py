@@ -11,6 +11,7 @@ first input, its scenarios joined; the machine facts of each input kept under
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from pathlib import Path
 from typing import Any
@@ -23,7 +24,9 @@ from bmmplan.search_setup import Mode
 
 def record(run: dict[str, Any]) -> RunRecord:
     """One run of a ``bench.json``, back as a record."""
-    fields = dict(run)
+    # keys a record computes (its bound ratios) are written with its fields; keep the fields
+    names = {f.name for f in dataclasses.fields(RunRecord)}
+    fields = {k: v for k, v in run.items() if k in names}
     fields["outcome"] = Outcome(run["outcome"])
     fields["assignment"] = tuple(sorted(run["assignment"].items()))
     fields["violations"] = tuple(run["violations"])

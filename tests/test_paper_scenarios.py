@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from bmmplan.api import solve
-from bmmplan.assignment.node import NodeStatus
+from bmmplan.assignment.node import NodeStatus, Rule
 from bmmplan.motion.window import MotionSettings, WindowPlan
 from bmmplan.problem.loading import load_problem
 from bmmplan.problem.model import Problem, RelationKind
@@ -31,6 +31,9 @@ PAPER_GRADE = {
 }
 # a scenario and seed (outside the benchmark's 0-2) whose full-mode search meets a real motion failure
 MOTION_FAILURE_CASE = ("fig1_attach_board", 5)
+# a scenario and seed whose full-mode search meets a real motion failure in a window that has
+# another branch (task3's hammer put down beside the tool cabinet without the base)
+CACHED_FAILURE_CASE = ("task3_box_assembly", 1)
 REACH = 1.6  # [m] an obstacle within this of an object's pose (in the floor plane) is near the work
 
 
@@ -148,3 +151,34 @@ def test_caching_replans_only_the_window_whose_real_motion_failed(robot: Robot) 
     again = [i for i, (w, ok) in enumerate(outcomes[:-1]) if not ok and w > 0 and outcomes[i + 1][0] == w]
     assert again, outcomes
     assert result.stats["cache_hits"] >= sum(outcomes[i][0] for i in again)
+
+
+@pytest.mark.slow
+def test_full_mode_replans_only_the_window_whose_real_motion_failed(robot: Robot) -> None:
+    """Full mode, nothing injected: an assignment passes the spatial checks and its motion fails
+    (task3_box_assembly seed 1: the hammer put down without the base, the robot's own body in the
+    way beside the tool cabinet); the search plans that same window again with its next branch,
+    and every window before it comes from the cache, planned once only."""
+    name, seed = CACHED_FAILURE_CASE
+    problem = load_problem(scenario_path(name))
+    search = TwoLayerSearch(problem, robot, _deterministic(seed))
+    outcomes = _windows_planned(search, problem)
+    result = search.run()
+    assert result.plan is not None
+    k = next((i for i, (_, ok) in enumerate(outcomes) if not ok), None)
+    assert k is not None, outcomes
+    window = outcomes[k][0]
+    assert window > 0 and [w for w, _ in outcomes[:k]] == list(range(window)), outcomes
+    assert outcomes[k + 1] == (window, True), outcomes  # the failed window again, not the earlier ones
+    planned = [w for w, _ in outcomes]
+    assert all(planned.count(w) == 1 for w in range(window)), outcomes  # each earlier window planned once
+    assert result.stats["p2p_failed"] >= 1 and result.stats["windows_failed"] >= 1
+    assert result.stats["cache_hits"] >= window  # the earlier windows' motion, from the cache
+    failed = [n for t in search.parts.trees_built for n in t.nodes if n.status is NodeStatus.FAILED]
+    # the node whose own motion failed (not one backed up from a later window)
+    assert any(
+        n.reason is not None and n.reason.rule is Rule.MOTION and "no feasible branch" not in n.reason.detail
+        for n in failed
+    )
+    report = validate(solution_dict(result, problem, robot, "full", seed), problem, robot=robot)
+    assert report.valid, [str(v) for v in report.violations]

@@ -1,23 +1,30 @@
 name: task3_box_assembly
 description: >-
   The paper's Task 3 in a workshop (12 subtasks): pick a crate and place it on
-  the assembly table, open its lid and put the lid aside, take a part out of
-  the crate and place it outside, pick a small part and assemble it onto the
-  first, then hold the part down with one arm while the other arm picks a
-  hammer and seats the small part with it (hammering while holding: the strike
-  is embedded in the hold), and put the hammer down. Either arm may take any
-  object; the lid and the part ride in the crate while it is carried; both
-  tables are 2 m from where the robot starts and from each other, past a
-  column. No base pose is given. The room holds 17 obstacles, all within reach
-  of the work: two tables, a vise and a parts bin on them, two shelving units,
-  a cabinet, a wall with a tool rack, a hook rail, a wall shelf, a pipe and a
-  junction box, a column, a trolley, a pallet and a floor bin. Left of the
-  assembly table, between the pallet, a shelving unit and the wall, lies a
-  patch of floor the base fits on and reaches the crate from, but cannot get
-  to: an assignment whose base pose lands there passes the spatial check and
-  fails in motion, and the search takes the next branch of that window. The
-  part can only be reached from above, past the crate's walls, and lies beside
-  the hammer and the lid on a crowded table.
+  the packing bench, open its lid and put the lid aside on the assembly bench,
+  take a part out of the crate and place it on the assembly bench, pick a small
+  part and assemble it onto the first, then hold the part down with one arm
+  while the other arm picks a hammer and seats the small part with it
+  (hammering while holding: the strike is embedded in the hold), and put the
+  hammer down. Either arm may take any object; the lid and the part ride in the
+  crate while it is carried; the benches are 2 m from where the robot starts
+  and from the table the crate stands on, past a column. No base pose is given.
+  The room holds 19 obstacles (22 bodies), all but a pallet within reach of the
+  work: a table with a vise, two benches against the wall with a parts bin on
+  one, a tall tool cabinet between the benches, two shelving units, a cabinet,
+  a wall with a tool rack and a hook rail on either side of the tool cabinet, a
+  wall shelf, a pipe running through the tool cabinet's top and a junction box,
+  a column, a trolley, a pallet and a floor bin. The tool cabinet stands from
+  the floor to above the arms' reach, 10 cm back from the benches' front
+  edges: the lid and the part go round its front from the packing bench to the
+  assembly bench, and the strike lands beside it. An arm that carries an object
+  there without moving the base has its own body in the way, close to the
+  cabinet's front: such an assignment passes the spatial checks (both ends are
+  within reach, the straight moves at each are free) and can fail in motion; the
+  search then plans that window again with the base, which makes room, and
+  the windows before it come from the cache (seed 1: putting the hammer down,
+  the last window). The part can only be reached from above, past the crate's
+  walls, and lies beside the hammer and the lid on a crowded bench.
 robot: bmm17
 start:
   base: [0.0, 0.0, 0.0]
@@ -32,27 +39,46 @@ scene:
     - name: shelving
       shape: {type: box, size: [0.45, 1.4, 1.8]}
       pose: [3.05, 0.0, 0.9, 0, 0, 0]
+    # two benches against the wall, the assembly bench (table_b) and the packing bench,
+    # with a tall tool cabinet between them, 10 cm back from their front edges
     - name: table_b
-      shape: {type: box, size: [1.2, 0.8, 0.75]}
-      pose: [0.0, 2.2, 0.375, 0, 0, 0]
+      shape: {type: box, size: [0.72, 0.8, 0.75]}
+      pose: [0.24, 2.2, 0.375, 0, 0, 0]
+    - name: packing_bench
+      shape: {type: box, size: [0.68, 0.8, 0.75]}
+      pose: [-0.66, 2.2, 0.375, 0, 0, 0]
+    - name: tool_cabinet
+      shape: {type: box, size: [0.2, 0.8, 2.1]}
+      pose: [-0.22, 2.3, 1.05, 0, 0, 0]
     - name: parts_bin
       shape: {type: box, size: [0.2, 0.15, 0.12]}
       pose: [-0.45, 2.5, 0.81, 0, 0, 0]
     - name: wall
       shape: {type: box, size: [4.4, 0.1, 2.4]}
       pose: [0.6, 2.75, 1.2, 0, 0, 0]
+    # the tool rack and the hook rail on the wall, on either side of the tool cabinet
     - name: tool_rack
-      shape: {type: box, size: [0.9, 0.03, 0.55]}
-      pose: [0.0, 2.685, 1.45, 0, 0, 0]
+      shape: {type: box, size: [0.57, 0.03, 0.55]}
+      pose: [0.165, 2.685, 1.45, 0, 0, 0]
+    - name: tool_rack_left
+      shape: {type: box, size: [0.13, 0.03, 0.55]}
+      pose: [-0.385, 2.685, 1.45, 0, 0, 0]
     - name: hook_rail
-      shape: {type: box, size: [0.8, 0.08, 0.03]}
-      pose: [0.0, 2.63, 1.25, 0, 0, 0]
+      shape: {type: box, size: [0.52, 0.08, 0.03]}
+      pose: [0.14, 2.63, 1.25, 0, 0, 0]
+    - name: hook_rail_left
+      shape: {type: box, size: [0.08, 0.08, 0.03]}
+      pose: [-0.36, 2.63, 1.25, 0, 0, 0]
     - name: wall_shelf
       shape: {type: box, size: [1.0, 0.28, 0.03]}
       pose: [1.4, 2.56, 1.5, 0, 0, 0]
+    # a pipe along the wall, through the tool cabinet's top
     - name: pipe
-      shape: {type: cylinder, radius: 0.04, length: 4.4}
-      pose: [0.6, 2.64, 1.95, 0, 1.5707963, 0]
+      shape: {type: cylinder, radius: 0.04, length: 2.92}
+      pose: [1.34, 2.64, 1.95, 0, 1.5707963, 0]
+    - name: pipe_left
+      shape: {type: cylinder, radius: 0.04, length: 1.28}
+      pose: [-0.96, 2.64, 1.95, 0, 1.5707963, 0]
     - name: junction_box
       shape: {type: box, size: [0.2, 0.1, 0.26]}
       pose: [0.6, 2.65, 1.2, 0, 0, 0]
@@ -65,12 +91,10 @@ scene:
     - name: trolley
       shape: {type: box, size: [0.6, 0.4, 0.8]}
       pose: [2.3, -1.05, 0.4, 0, 0, 0]
-    # left of the assembly table, a patch of floor the base fits on but cannot reach:
-    # a pallet of boxes in front of it (too high for the base, low enough to reach across),
-    # a shelving unit on its left, the wall behind it
+    # a pallet of boxes in front of a shelving unit at the left end of the room
     - name: pallet
       shape: {type: box, size: [1.0, 0.3, 0.25]}
-      pose: [-1.1, 1.6, 0.125, 0, 0, 0]
+      pose: [-1.9, 1.1, 0.125, 0, 0, 0]
     - name: shelving_b
       shape: {type: box, size: [0.45, 1.25, 1.8]}
       pose: [-1.825, 2.125, 0.9, 0, 0, 0]
@@ -127,12 +151,12 @@ tasks:
     object: box
     # turned a quarter to the left: its handle towards the robot's side of the table
     post:
-      - [-0.4, 2.15, 0.833, 0, 0, 1.5707963]
+      - [-0.55, 2.15, 0.833, 0, 0, 1.5707963]
   - name: open_lid
     object: lid
     motion: linear
     post:
-      - [-0.4, 2.15, 1.02, 0, 0, 1.5707963]
+      - [-0.55, 2.15, 1.02, 0, 0, 1.5707963]
   - name: put_lid
     object: lid
     post:
@@ -142,7 +166,7 @@ tasks:
     # straight up, out of the crate
     motion: linear
     post:
-      - [-0.4, 2.15, 0.99, 0, 0, 1.5707963]
+      - [-0.55, 2.15, 0.99, 0, 0, 1.5707963]
   - name: place_part
     object: part
     post:

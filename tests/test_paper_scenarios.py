@@ -32,7 +32,7 @@ PAPER_GRADE = {
 # a scenario and seed (outside the benchmark's 0-2) whose full-mode search meets a real motion failure
 MOTION_FAILURE_CASE = ("fig1_attach_board", 5)
 # a scenario and seed whose full-mode search meets a real motion failure in a window that has
-# another branch (task3's hammer put down beside the tool cabinet without the base)
+# another branch (task3's hammer carried back beside the tool cabinet without the base)
 CACHED_FAILURE_CASE = ("task3_box_assembly", 1)
 REACH = 1.6  # [m] an obstacle within this of an object's pose (in the floor plane) is near the work
 
@@ -156,9 +156,9 @@ def test_caching_replans_only_the_window_whose_real_motion_failed(robot: Robot) 
 @pytest.mark.slow
 def test_full_mode_replans_only_the_window_whose_real_motion_failed(robot: Robot) -> None:
     """Full mode, nothing injected: an assignment passes the spatial checks and its motion fails
-    (task3_box_assembly seed 1: the hammer put down without the base, the robot's own body in the
-    way beside the tool cabinet); the search plans that same window again with its next branch,
-    and every window before it comes from the cache, planned once only."""
+    (task3_box_assembly seed 1: the hammer carried back to its place beside the tool cabinet
+    without the base); the search plans that same window again with its next branch, and every
+    window before it comes from the cache, planned once only."""
     name, seed = CACHED_FAILURE_CASE
     problem = load_problem(scenario_path(name))
     search = TwoLayerSearch(problem, robot, _deterministic(seed))

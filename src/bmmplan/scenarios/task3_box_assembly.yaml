@@ -18,13 +18,15 @@ description: >-
   the floor to above the arms' reach, 10 cm back from the benches' front
   edges: the lid and the part go round its front from the packing bench to the
   assembly bench, and the strike lands beside it. An arm that carries an object
-  there without moving the base has its own body in the way, close to the
-  cabinet's front: such an assignment passes the spatial checks (both ends are
-  within reach, the straight moves at each are free) and can fail in motion; the
-  search then plans that window again with the base, which makes room, and
-  the windows before it come from the cache (seed 1: putting the hammer down,
-  the last window). The part can only be reached from above, past the crate's
-  walls, and lies beside the hammer and the lid on a crowded bench.
+  there without moving the base works in the narrow space between the cabinet,
+  the bench and its own body: such an assignment passes the spatial checks
+  (both ends are within reach, the straight moves at each are free) and can
+  fail in motion; the search then plans that window again with the base, and
+  the windows before it come from the cache (seeds 1, 3 and 5: the hammer's carry
+  from the strike back to its place, without the base, finds no path within
+  the planner's budget; with the base it does). The part can only be reached
+  from above, past the crate's walls, and lies beside the hammer and the lid
+  on a crowded bench.
 robot: bmm17
 start:
   base: [0.0, 0.0, 0.0]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from bmmplan.api import solve
-from bmmplan.assignment.node import NodeStatus
+from bmmplan.assignment.node import NodeStatus, Rule
 from bmmplan.motion.window import MotionSettings, WindowPlan
 from bmmplan.problem.loading import load_problem
 from bmmplan.problem.model import Problem, RelationKind
@@ -34,6 +34,9 @@ MOTION_FAILURE_CASE = ("fig1_attach_board", 5)
 # a transit that fails for real needs a tight budget: with the default 40,000 collision checks
 # per agent every window of seeds 0-28 plans at once (the base's limits in its own frame)
 REAL_FAILURE = ("fig1_attach_board", 2, 1500)  # scenario, seed, p2p checks per agent
+# a scenario and seed whose full-mode search meets a real motion failure in a window that has
+# another branch (task3's hammer carried back beside the tool cabinet without the base)
+CACHED_FAILURE_CASE = ("task3_box_assembly", 1)
 REACH = 1.6  # [m] an obstacle within this of an object's pose (in the floor plane) is near the work
 
 
@@ -113,8 +116,8 @@ def test_a_real_motion_failure_is_recovered_from(robot: Robot) -> None:
     """No failure is injected: the board's carry to the wall fails in motion (window 2), the
     search marks that node failed and goes on to a valid plan. The arm that picked the board
     must hold it, so window 2 has no other branch: the search backs up to window 1, whose new
-    branch is planned again (no cached window applies; the caching itself is tested with an
-    injected failure in tests/test_ablation.py). The transits get 1,500 collision checks per agent."""
+    branch is planned again (no cached window applies; caching after a real failure is the
+    task3 test below). The transits get 1,500 collision checks per agent."""
     name, seed, checks = REAL_FAILURE
     problem = load_problem(scenario_path(name))
     search = TwoLayerSearch(problem, robot, _deterministic(seed, checks=checks))
@@ -148,3 +151,34 @@ def test_caching_replans_only_the_window_whose_real_motion_failed(robot: Robot) 
     again = [i for i, (w, ok) in enumerate(outcomes[:-1]) if not ok and w > 0 and outcomes[i + 1][0] == w]
     assert again, outcomes
     assert result.stats["cache_hits"] >= sum(outcomes[i][0] for i in again)
+
+
+@pytest.mark.slow
+def test_full_mode_replans_only_the_window_whose_real_motion_failed(robot: Robot) -> None:
+    """Full mode, nothing injected: an assignment passes the spatial checks and its motion fails
+    (task3_box_assembly seed 1: the hammer carried back to its place beside the tool cabinet
+    without the base); the search plans that same window again with its next branch, and every
+    window before it comes from the cache, planned once only."""
+    name, seed = CACHED_FAILURE_CASE
+    problem = load_problem(scenario_path(name))
+    search = TwoLayerSearch(problem, robot, _deterministic(seed))
+    outcomes = _windows_planned(search, problem)
+    result = search.run()
+    assert result.plan is not None
+    k = next((i for i, (_, ok) in enumerate(outcomes) if not ok), None)
+    assert k is not None, outcomes
+    window = outcomes[k][0]
+    assert window > 0 and [w for w, _ in outcomes[:k]] == list(range(window)), outcomes
+    assert outcomes[k + 1] == (window, True), outcomes  # the failed window again, not the earlier ones
+    planned = [w for w, _ in outcomes]
+    assert all(planned.count(w) == 1 for w in range(window)), outcomes  # each earlier window planned once
+    assert result.stats["p2p_failed"] >= 1 and result.stats["windows_failed"] >= 1
+    assert result.stats["cache_hits"] >= window  # the earlier windows' motion, from the cache
+    failed = [n for t in search.parts.trees_built for n in t.nodes if n.status is NodeStatus.FAILED]
+    # the node whose own motion failed (not one backed up from a later window)
+    assert any(
+        n.reason is not None and n.reason.rule is Rule.MOTION and "no feasible branch" not in n.reason.detail
+        for n in failed
+    )
+    report = validate(solution_dict(result, problem, robot, "full", seed), problem, robot=robot)
+    assert report.valid, [str(v) for v in report.violations]

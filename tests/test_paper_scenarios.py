@@ -33,7 +33,7 @@ PAPER_GRADE = {
 MOTION_FAILURE_CASE = ("fig1_attach_board", 5)
 # a transit that fails for real needs a tight budget: with the default 40,000 collision checks
 # per agent every window of seeds 0-28 plans at once (the base's limits in its own frame)
-REAL_FAILURE = ("fig1_attach_board", 2, 1500)  # scenario, seed, p2p checks per agent
+REAL_FAILURE = ("fig1_attach_board", 4, 1500)  # scenario, seed, p2p checks per agent
 # a scenario and seed whose full-mode search meets a real motion failure in a window that has
 # another branch (task3's hammer carried back beside the tool cabinet without the base)
 CACHED_FAILURE_CASE = ("task3_box_assembly", 1)

@@ -4,10 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from bmmplan.assignment.heuristics import allowed_by_count, grasp_options, grip_candidates, task_rule
 from bmmplan.assignment.node import Rule
+from bmmplan.bench.scaling_mixed import MixedSettings, mixed_problem
+from bmmplan.geometry import Pose, pose_distance
 from bmmplan.problem.loading import load_problem
 from bmmplan.problem.model import Problem, TaskSpec
+from bmmplan.robot.agents import Agent
 from bmmplan.robot.robot import Robot
 from bmmplan.scenarios import scenario_path
 from bmmplan.world.state import WorldState
@@ -24,7 +29,7 @@ def _after(problem: Problem, robot: Robot, state: WorldState, task: str, agents:
     else:
         arm = next(a for a in agent_set.arms if problem.object(spec.object).grasps_for(a))
         grips = ((arm, problem.object(spec.object).grasps_for(arm)[0]),)
-    return advance(problem, state, spec, agent_set, grips, spec.post[0], None)
+    return advance(problem, state, spec, agent_set, grips, spec.post[0], None, robot=robot)
 
 
 def test_count_selects_agent_sets(robot: Robot) -> None:
@@ -114,3 +119,41 @@ def test_a_handover_keeps_the_base_still(robot: Robot) -> None:
     assert task_rule(problem, task, robot.agent_set_by_name("left+right"), state) is None
     reason = task_rule(problem, task, robot.agent_set_by_name("left+right+base"), state)
     assert reason is not None and reason.rule is Rule.TYPE_COUNT
+
+
+def test_an_object_in_a_hand_moves_with_the_base(board: Problem, robot: Robot) -> None:
+    """While the left arm holds the board for its next task, a task that moves the base
+    carries the board along: its pose follows the hand, not the pose it was left at."""
+    picked = _after(board, robot, WorldState.initial(board, None), "pick_part", "left+base")
+    start = picked.evolve(q=robot.home.copy())
+    q_end = robot.put(start.q, Agent.BASE, robot.take(start.q, Agent.BASE) + np.array([0.7, -0.4, 0.5]))
+    tool = board.network.task("pick_tool")
+    grips = ((Agent.RIGHT, board.object("drill").grasps_for(Agent.RIGHT)[0]),)
+    after = advance(
+        board, start, tool, robot.agent_set_by_name("right+base"), grips, tool.post[0], q_end, robot=robot
+    )
+    hand = robot.ee_pose(q_end, Agent.LEFT) * robot.ee_pose(start.q, Agent.LEFT).inverse()
+    expected = Pose.from_se3(hand) * start.pose("board")
+    dp, dr = pose_distance(after.pose("board"), expected)
+    assert dp < 1e-9 and dr < 1e-9
+    assert pose_distance(after.pose("board"), start.pose("board"))[0] > 0.5
+    still = advance(
+        board, start, tool, robot.agent_set_by_name("right"), grips, tool.post[0], start.q, robot=robot
+    )
+    assert still.pose("board") == start.pose("board")
+
+
+def test_the_base_cannot_move_an_object_its_next_task_holds_still_where_it_is(robot: Robot) -> None:
+    """Picked for a held-still step, the tool must not be carried off by another task's
+    base; once the held-still step is done (the put after it is free), it may."""
+    problems = (mixed_problem(MixedSettings(tasks=4, kinds=("shift", "move"), seed=s)) for s in range(20))
+    problem = next(p for p in problems if len({t.name.split("_")[1] for t in p.network.tasks}) == 2)
+    names = [t.name for t in problem.network.tasks]
+    pick, hold = (next(n for n in names if n.endswith(s)) for s in ("_pick", "_hold"))
+    move = problem.network.task(next(n for n in names if n.endswith("_move")))
+    state = _after(problem, robot, WorldState.initial(problem, None), pick, "left+base")
+    reason = task_rule(problem, move, robot.agent_set_by_name("right+base"), state)
+    assert reason is not None and reason.rule is Rule.HOLD_STILL and hold in reason.detail
+    assert task_rule(problem, move, robot.agent_set_by_name("right"), state) is None
+    state = _after(problem, robot, state, hold, "left+base")
+    assert task_rule(problem, move, robot.agent_set_by_name("right+base"), state) is None

@@ -134,7 +134,7 @@ class Handover:
         moves = self.pick_place.approaches(task, one, grips, (receiver,), pose, q_grasp, state)
         if isinstance(moves, PruneReason):
             return moves
-        after = advance(self.problem, state, task, agent_set, grips, pose, q_grasp)
+        after = advance(self.problem, state, task, agent_set, grips, pose, q_grasp, robot=self.robot)
         retreats = self.pick_place.retreats(both, after, q_grasp, self.tick)
         if isinstance(retreats, PruneReason):
             return retreats

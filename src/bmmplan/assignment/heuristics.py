@@ -89,10 +89,18 @@ def task_rule(problem: Problem, task: TaskSpec, agent_set: AgentSet, state: Worl
     if agent_set.has_base:
         # The holding arm does not compensate during another task's motion.
         for h in state.holdings:
-            if h.still and h.object != task.object:
-                arms = "+".join(a.value for a in h.arms)
+            if h.object == task.object:
+                continue
+            arms = "+".join(a.value for a in h.arms)
+            if h.still:
                 return PruneReason(
                     Rule.HOLD_STILL, f"moving the base would move {h.object}, held still by {arms}"
+                )
+            after = net.immediate_successor(h.task)
+            if after is not None and _needs_in_place(net.task(after)):
+                return PruneReason(
+                    Rule.HOLD_STILL,
+                    f"moving the base would move {h.object} (in the {arms} arm), which {after} needs where it is",
                 )
     if not grip_candidates(problem, task, agent_set, state):
         return PruneReason(Rule.GRASP, f"no free arm of {agent_set.name} has a grasp of {task.object}")
@@ -113,3 +121,9 @@ def grasp_options(
         choices = [kept[arm]] if arm in kept else list(obj.grasps_for(arm))
         combos = [(*c, (arm, g)) for c in combos for g in choices if all(g != h for _, h in c)]
     return combos
+
+
+def _needs_in_place(task: TaskSpec) -> bool:
+    """True when ``task`` must find its object where it is now: it holds it still, or it
+    starts from given pre poses (moving it with the base would put it off them)."""
+    return task.motion is MotionKind.STILL or bool(task.pre)

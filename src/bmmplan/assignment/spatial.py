@@ -139,9 +139,12 @@ class SpatialChecker:
         self.stats.checks += 1
         assert state.q is not None
         pre_pose = state.pose(task.object)
-        if task.pre and not any(_near(pre_pose, p, self.settings.pre_tolerance) for p in task.pre):
+        # a still task without pre poses starts where it ends: at one of its post poses
+        wanted = task.pre or (task.post if task.motion is MotionKind.STILL else ())
+        if wanted and not any(_near(pre_pose, p, self.settings.pre_tolerance) for p in wanted):
+            which = "pre" if task.pre else "post"
             reason = PruneReason(
-                Rule.PRE_CONDITION, f"{task.object} is not at any pre pose of {task.name}", pre_pose
+                Rule.PRE_CONDITION, f"{task.object} is not at any {which} pose of {task.name}", pre_pose
             )
             return self._done(SpatialOutcome(None, reason))
         if task.motion is MotionKind.HANDOVER:

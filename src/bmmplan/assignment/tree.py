@@ -269,7 +269,9 @@ class AssignmentTree:
         task = self.problem.network.task(node.task)
         parent = node.parent.state
         assert self.spatial is not None
-        after = advance(self.problem, parent, task, node.agent_set, kf.grips, kf.post_pose, kf.q_post)
+        after = advance(
+            self.problem, parent, task, node.agent_set, kf.grips, kf.post_pose, kf.q_post, robot=self.robot
+        )
         done = self.spatial.let_go(task, parent, kf, after, deadline)
         if done is None:
             return False
@@ -289,7 +291,14 @@ class AssignmentTree:
         task = self.problem.network.task(node.task)
         node.grips = grips
         node.state = advance(
-            self.problem, node.parent.state, task, node.agent_set, grips.grips, grips.post_pose, None
+            self.problem,
+            node.parent.state,
+            task,
+            node.agent_set,
+            grips.grips,
+            grips.post_pose,
+            None,
+            robot=self.robot,
         )
 
 

@@ -216,7 +216,9 @@ class WindowPlanner:
         kf = self._sampled(step, state)
         if isinstance(kf, MotionFailure):
             return kf
-        after = advance(self.problem, state, task, step.agent_set, kf.grips, kf.post_pose, kf.q_post)
+        after = advance(
+            self.problem, state, task, step.agent_set, kf.grips, kf.post_pose, kf.q_post, robot=self.robot
+        )
         done = self.spatial.let_go(task, state, kf, after)
         if isinstance(done, tuple):
             return done

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -12,6 +13,7 @@ from bmmplan.assignment.spatial import SpatialSettings
 from bmmplan.geometry import Pose
 from bmmplan.motion import lifted as lifted_module
 from bmmplan.motion.lifted import lifted
+from bmmplan.motion.transit import plan_transit
 from bmmplan.paths.result import MotionResult, MotionStatus, invalid_step
 from bmmplan.robot.agents import Agent
 from bmmplan.robot.collision import CollisionChecker
@@ -69,9 +71,21 @@ def test_a_spent_budget_gets_a_second_try_between_lifted_ends(
     q0 = robot.home
     q1 = q0.copy()
     q1[list(robot.indices(Agent.LEFT))[:2]] += (0.3, -0.3)
-    checker = CollisionChecker(robot)
-    res = planner._plan_p2p(checker, q0, q1, agents, planner.settings.p2p, 7)
-    assert res.ok and planner.stats.p2p_retreats == 1 and len(calls) == 2
+    checker = planner.checkers.get(Scene(()), ())
+    transit = plan_transit(
+        robot,
+        planner.spatial.numeric,
+        planner.checkers,
+        checker,
+        q0,
+        q1,
+        agents,
+        planner.settings.transit,
+        7,
+        math.inf,
+    )
+    res = transit.result
+    assert res.ok and transit.lifted and len(calls) == 2
     assert np.array_equal(res.path[0], q0) and np.array_equal(res.path[-1], q1)
     lift = robot.ee_pose(calls[1], Agent.LEFT).translation - robot.ee_pose(q0, Agent.LEFT).translation
     assert np.allclose(lift, [0.0, 0.0, planner.settings.retreat_lift], atol=1e-4)

@@ -25,13 +25,13 @@ from typing import Protocol
 import numpy as np
 
 from bmmplan.geometry import FloatArray
-from bmmplan.motion.base_frame import base_box
 from bmmplan.motion.goals import GoalStatus, KeyFrameSource, sample_goal
-from bmmplan.motion.lifted import LiftedEnds, plan_p2p_or_lifted
+from bmmplan.motion.lifted import LiftedEnds
 from bmmplan.motion.p2p import P2PSettings
 from bmmplan.motion.segments import FailureKind, MotionFailure, Segment, SegmentKind, WindowPlan
 from bmmplan.motion.timing import TimingMethod, TimingSettings, time_parameterize
-from bmmplan.paths.result import MotionResult, MotionStatus, Trajectory, invalid_step, thinned
+from bmmplan.motion.transit import Transit, TransitSettings, plan_transit
+from bmmplan.paths.result import Trajectory, invalid_step, thinned
 from bmmplan.problem.model import Problem
 from bmmplan.robot.agents import AgentSet
 from bmmplan.robot.checker_cache import CheckerCache
@@ -95,7 +95,9 @@ class MotionSettings:
     A point-to-point path keeps ``self_clearance`` [m] between the links of
     different agents (one arm and the other, an arm and the base) where its ends
     do: the final check at 5 mm steps let two grippers graze (0.1 mm) between
-    two checks.
+    two checks. A query with the base that spends its budget is planned again
+    with the base sampled within each of ``wider_base_margins`` [m] of its ends
+    (the way round a wall between work areas; see :mod:`bmmplan.motion.transit`).
     """
 
     p2p: P2PSettings = field(default_factory=_p2p_defaults)
@@ -108,11 +110,17 @@ class MotionSettings:
     retreat_share: float = 0.5
     retreat_planner: str = "KPIECE1"
     self_clearance: float = 0.002
+    wider_base_margins: tuple[float, ...] = (3.0,)
 
     @property
     def lifted_ends(self) -> LiftedEnds:
         """The lifted-ends retry's settings."""
         return LiftedEnds(self.retreat_lift, self.retreat_share, self.retreat_planner)
+
+    @property
+    def transit(self) -> TransitSettings:
+        """How a point-to-point query is posed (:mod:`bmmplan.motion.transit`)."""
+        return TransitSettings(self.p2p, self.lifted_ends, self.wider_base_margins, self.self_clearance)
 
 
 @dataclass
@@ -134,6 +142,7 @@ class MotionStats:
     windows_planned: int = 0
     windows_failed: int = 0
     p2p_retreats: int = 0  # p2p calls solved between lifted ends
+    p2p_widened: int = 0  # p2p calls solved in a wider base box than the first
 
 
 class WindowPlanner:
@@ -171,7 +180,7 @@ class WindowPlanner:
         self.rng = rng
         self.keyframes_while_planning = keyframes_while_planning
         self.stats = MotionStats()
-        self._p2p_cache: dict[bytes, MotionResult] = {}
+        self._p2p_cache: dict[bytes, Transit] = {}
         self._timing_cache: dict[bytes, Trajectory] = {}
         self._deadline = float("inf")
 
@@ -310,67 +319,43 @@ class WindowPlanner:
         assert step.task is not None and step.agent_set is not None
         agents = agents or step.agent_set
         key = _key(q_start, q_goal, agents.name, self.checkers.key(checker))
-        # only the obstacles within reach of the base's box: the same verdicts, fewer pairs
-        near = self.checkers.near(
-            checker, *base_box(self.robot, q_start, q_goal, agents, self.settings.p2p.base_margin)
-        )
-        if self.settings.self_clearance > 0.0:
-            # the arms keep a little apart, as from obstacles, so as not to graze between checks
-            apart = self.checkers.strict(near, self.settings.self_clearance)
-            if apart.is_valid(q_start) and apart.is_valid(q_goal):
-                near = apart
-        result = self._p2p_cache.get(key) if self.settings.cache else None
-        if result is not None:
+        cached = self._p2p_cache.get(key) if self.settings.cache else None
+        if cached is not None:
             self.stats.cache_hits += 1
+            transit = cached
         else:
             t0 = time.perf_counter()
             seed = int(self.rng.integers(1, 2**31 - 1))
-            p2p = self.settings.p2p
-            left = self._deadline - t0
-            n_agents = len(agents.agents)
-            if left < p2p.time_per_agent * n_agents:  # never run past the search's time limit
-                p2p = dataclasses.replace(p2p, time_per_agent=max(left, 1e-3) / n_agents)
-            result = self._plan_p2p(near, q_start, q_goal, agents, p2p, seed)
+            transit = plan_transit(
+                self.robot,
+                self.spatial.numeric,
+                self.checkers,
+                checker,
+                q_start,
+                q_goal,
+                agents,
+                self.settings.transit,
+                seed,
+                self._deadline,
+            )
+            result = transit.result
             self.stats.p2p_time_s += time.perf_counter() - t0
             self.stats.p2p_calls += 1
+            self.stats.p2p_retreats += int(transit.lifted)
+            self.stats.p2p_widened += int(transit.margin > self.settings.p2p.base_margin and result.ok)
             if not result.ok:
                 self.stats.p2p_failed += 1
-            if result.status is MotionStatus.TIMEOUT and p2p is not self.settings.p2p:
-                # cut short: not cached
+            if transit.cut:  # cut short: not cached
                 return MotionFailure(FailureKind.DEADLINE, step.task, "the search's time limit was reached")
             if self.settings.cache:
-                self._p2p_cache[key] = result
+                self._p2p_cache[key] = transit
+        result = transit.result
         if not result.ok:
             message = (
                 f"{kind.value} of {step.task} with {agents.name}: {result.status.value} {result.message}"
             )
             return MotionFailure(FailureKind.PATH, step.task, message.strip())
-        return self._timed(step, result.path, state, kind, result.planner, near, agents)
-
-    def _plan_p2p(
-        self,
-        checker: CollisionChecker,
-        q_start: FloatArray,
-        q_goal: FloatArray,
-        agents: AgentSet,
-        p2p: P2PSettings,
-        seed: int,
-    ) -> MotionResult:
-        """Point to point, with the lifted-ends retry (:mod:`bmmplan.motion.lifted`)."""
-        result, lifted = plan_p2p_or_lifted(
-            self.robot,
-            self.spatial.numeric,
-            checker,
-            q_start,
-            q_goal,
-            agents,
-            p2p,
-            seed,
-            self.settings.lifted_ends,
-            self._deadline,
-        )
-        self.stats.p2p_retreats += int(lifted)
-        return result
+        return self._timed(step, result.path, state, kind, result.planner, transit.checker, agents)
 
     def _timed(
         self,

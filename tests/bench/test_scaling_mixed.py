@@ -36,14 +36,13 @@ def test_a_network_has_exactly_the_tasks_asked_for(tasks: int) -> None:
 
 @pytest.mark.parametrize("tasks", [16, 32])
 def test_every_motion_kind_and_relation_over_several_areas(tasks: int) -> None:
-    """A network of 9 tasks or more has every motion kind, a two-arm task, every relation,
+    """A network of 12 tasks or more has every motion kind (the hand-over too), a two-arm task, every relation,
     and three or more work areas whose tables stand apart."""
     for seed in range(5):
         problem = mixed_problem(MixedSettings(tasks=tasks, seed=seed))
         net = problem.network
         assert len(net.tasks) == tasks
-        # every motion kind but the hand-over, which the generator does not place yet
-        assert {t.motion for t in net.tasks} == set(MotionKind) - {MotionKind.HANDOVER}
+        assert {t.motion for t in net.tasks} == set(MotionKind)
         assert any(t.agent_count == 2 for t in net.tasks)
         assert any(t.base_post for t in net.tasks if t.motion is MotionKind.STILL)
         assert {r.kind for r in net.relations} == set(RelationKind)
@@ -77,16 +76,18 @@ def test_bad_settings_are_refused_with_the_field() -> None:
     for settings, field in (
         (MixedSettings(tasks=0), "tasks"),
         (MixedSettings(cell=2.0), "cell"),
-        (MixedSettings(kinds=("handover",)), "kinds"),
+        (MixedSettings(kinds=("juggle",)), "kinds"),
     ):
         with pytest.raises(ProblemError) as err:
             mixed_network(settings)
         assert err.value.field == field
 
 
-def test_a_small_generated_network_solves_with_a_valid_plan(robot: Robot) -> None:
-    """Two free pick-and-places in a generated area, turned any way: solved and valid."""
-    problem = mixed_problem(MixedSettings(tasks=2, kinds=("move",), seed=1))
+@pytest.mark.parametrize("kind", ["move", "handover"])
+def test_a_small_generated_network_solves_with_a_valid_plan(robot: Robot, kind: str) -> None:
+    """Two free pick-and-places, or a hand-over motif, in a generated area turned any way:
+    solved and valid."""
+    problem = mixed_problem(MixedSettings(tasks=2 if kind == "move" else 3, kinds=(kind,), seed=1))
     result = solve(problem, SearchSettings(seed=0, time_limit=60), robot=robot)
     assert result.plan is not None, result.report.lines() if result.report else result.status
     report = validate(solution_dict(result, problem, robot, "full", 0), problem, robot=robot)

@@ -8,30 +8,31 @@ in their area's frame (the table's centre on the floor, the robot working from
 its -x side) and moved into the world with
 :class:`~bmmplan.problem.transform.FloorTransform`. The motifs:
 
-========== ===== ======================================================================
-motif      tasks what
-========== ===== ======================================================================
-``wall``   4     the attach_board network (:mod:`bmmplan.bench.scaling`): two free
-                 picks, a hold on the wall (immediacy) and a drill through key frames
-                 (concurrence)
-``bar``    2     a rod taken with both arms: a straight two-arm lift, then a two-arm
-                 free carry back onto the table (immediacy)
-``shift``  3     a pick (free) ending at a ``base_post``, the object held still while
-                 the base steps sideways to another ``base_post``, a put back (immediacy)
-``slide``  1     a straight-line slide along the table (``linear``)
-``move``   1     a free pick and place along the table
-``visit``  1     a pick and place through a key frame (``keyframes``)
-========== ===== ======================================================================
+============ ===== ====================================================================
+motif        tasks what
+============ ===== ====================================================================
+``wall``     4     the attach_board network (:mod:`bmmplan.bench.scaling`): two free
+                   picks, a hold on the wall (immediacy) and a drill through key frames
+                   (concurrence)
+``bar``      2     a rod taken with both arms: a straight two-arm lift, then a two-arm
+                   free carry back onto the table (immediacy)
+``shift``    3     a pick (free) ending at a ``base_post``, the object held still while
+                   the base steps sideways to another ``base_post``, a put back (immediacy)
+``handover`` 3     a bar lifted by one arm, passed to the other (``handover``, at a pose
+                   the planner finds) and laid down by it 10 cm further on (immediacy)
+``slide``    1     a straight-line slide along the table (``linear``)
+``move``     1     a free pick and place along the table
+``visit``    1     a pick and place through a key frame (``keyframes``)
+============ ===== ====================================================================
 
 A motif waits for the one before it (precedence from its last tasks to the next
 one's first) when either holds an object from one task to the next (two motifs
 holding at once could need three arms), and at random otherwise. Every network of
-9 tasks or more starts with one ``wall``, ``bar`` and ``shift`` motif (in a random
-order), so that it holds every motion kind and every relation.
+12 tasks or more starts with one ``wall``, ``bar``, ``shift`` and ``handover`` motif
+(in a random order), so that it holds every motion kind and every relation.
 
 Extension point: a motif is a function ``(raw, name, area, slot) -> tasks`` in
-:data:`MOTIFS`; a hand-over motif (one arm passes an object to the other) is to
-be added there once the problem format can express a hand-over.
+:data:`MOTIFS`.
 """
 
 from __future__ import annotations
@@ -62,6 +63,10 @@ _ROD_GRASPS = [
     {"name": "middle", "pose": [0.0, 0.0, -0.25, 0.0, _HALF_PI, 0.0], "arm": "left"},
     {"name": "middle_flipped", "pose": [0.0, 0.0, -0.25, 0.0, _HALF_PI, math.pi], "arm": "left"},
 ]
+_BAR_GRASPS = [  # from above at either end, fingers across its width, 1.2 cm above its axis
+    {"name": "end_a", "pose": [-0.1, 0.0, 0.012, math.pi, 0.0, 0.0]},
+    {"name": "end_b", "pose": [0.1, 0.0, 0.012, math.pi, 0.0, 0.0]},
+]
 _TOOL_Z = 0.778  # a lying tool's centre on a 0.75 m table
 _STAND = -1.10  # where the base stands at a bench table (area x) [m]: the idle arm's gripper clear of it
 _SLOTS = (-0.5, 0.0, 0.5)  # places along a bench table (area y) [m]; an area takes two motifs
@@ -76,7 +81,8 @@ class MixedSettings:
         cell: distance between the centres of two work areas' cells [m].
         precedence: chance that a motif waits for the one before it.
         kinds: the motif kinds to draw from (``wall`` and the names in :data:`MOTIFS`);
-            empty: all, with ``wall``, ``bar`` and ``shift`` first from 9 tasks on.
+            empty: all, with ``wall``, ``bar``, ``shift`` and ``handover`` first from
+            12 tasks on.
         seed: seed of the layout, the motifs and the relations.
     """
 
@@ -157,6 +163,28 @@ def _shift(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
     return [pick, hold, put]
 
 
+def _handover(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
+    obj = f"{name}_baton"
+    along = (0.0, 0.0, _HALF_PI)  # its length along the table's edge (the area's y)
+    shape = {"type": "box", "size": [0.3, 0.04, 0.04]}
+    z = 0.773  # its centre, 3 mm above the table top
+    raw["objects"].append(
+        {"name": obj, "shape": shape, "pose": area.pose(-0.3, y - 0.05, z, along), "grasps": _BAR_GRASPS}
+    )
+    pick, give, put = f"{name}_pick", f"{name}_pass", f"{name}_put"
+    # one arm lifts it, gives it to the other (at a pose the planner finds), which lays it down
+    raw["tasks"] += [
+        {"name": pick, "object": obj, "post": [area.pose(-0.3, y - 0.05, z + 0.15, along)]},
+        {"name": give, "object": obj, "motion": "handover"},
+        {"name": put, "object": obj, "post": [area.pose(-0.3, y + 0.05, z, along)]},
+    ]
+    raw["relations"] += [
+        {"type": "immediacy", "from": pick, "to": give},
+        {"type": "immediacy", "from": give, "to": put},
+    ]
+    return [pick, give, put]
+
+
 def _bar(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
     rod = f"{name}_rod"
     rpy = (0.0, _HALF_PI, 0.0)  # the rod's axis along the area's +x, half of it over the table's edge
@@ -184,10 +212,14 @@ def _wall(raw: dict[str, Any], name: str, area: Area, y: float) -> list[str]:
     return place_wall_motif(raw, name, area.pose, wall=str(area.index))
 
 
+_EVERY_KIND = ("wall", "bar", "shift", "handover")  # between them, every motion kind and relation
+_ALL_KINDS_FROM = 12  # tasks; the four motifs take 12
+
 #: Bench motifs by name: (tasks, function); ``wall`` takes an area of its own.
 MOTIFS: dict[str, tuple[int, Motif]] = {
     "bar": (2, _bar),
     "shift": (3, _shift),
+    "handover": (3, _handover),
     "slide": (1, _slide),
     "move": (1, _move),
     "visit": (1, _visit),
@@ -274,9 +306,11 @@ def mixed_problem(settings: MixedSettings) -> Problem:
 
 
 def _motif_sequence(tasks: int, only: tuple[str, ...], rng: np.random.Generator) -> list[str]:
-    """Motif kinds adding up to ``tasks``: wall, bar and shift first (from 9 tasks, unless
+    """Motif kinds adding up to ``tasks``: wall, bar, shift and handover first (from 12 tasks, unless
     ``only`` names the kinds), then random ones (of ``only`` when given)."""
-    first = [str(k) for k in rng.permutation(["wall", "bar", "shift"])] if tasks >= 9 and not only else []
+    first = (
+        [str(k) for k in rng.permutation(list(_EVERY_KIND))] if tasks >= _ALL_KINDS_FROM and not only else []
+    )
     plan = first
     left = tasks - sum(_size(k) for k in plan)
     kinds = list(only) or ["wall", *MOTIFS]

@@ -25,6 +25,7 @@ from typing import Any
 from bmmplan.api import solve
 from bmmplan.bench.scaling_mixed import MixedSettings, mixed_problem
 from bmmplan.robot.robot import Robot
+from bmmplan.search_result import ProgressEvent
 from bmmplan.search_setup import SearchSettings
 from bmmplan.solution import solution_dict
 from bmmplan.validation import validate
@@ -36,7 +37,14 @@ def run_one(robot: Robot, tasks: int, seed: int, limit: float, counts: bool = Fa
     problem = mixed_problem(MixedSettings(tasks=tasks, seed=seed))
     t0 = time.perf_counter()
     settings = count_budgets(0, limit) if counts else SearchSettings(seed=0, time_limit=limit)
-    result = solve(problem, settings, robot=robot)
+    reached = {"branch": -1, "motion": -1}
+
+    def progress(event: ProgressEvent) -> None:
+        if event.kind in reached:
+            reached[event.kind] = max(reached[event.kind], event.window)
+
+    result = solve(problem, settings, robot=robot, progress=progress)
+    stats = result.stats
     row: dict[str, Any] = {
         "tasks": tasks,
         "seed": seed,
@@ -45,8 +53,16 @@ def run_one(robot: Robot, tasks: int, seed: int, limit: float, counts: bool = Fa
         "search_s": result.elapsed_s,
         "cpu_s": result.first_plan_cpu_s if result.plan is not None else result.cpu_s,
         "wall_s": time.perf_counter() - t0,
-        "planner_calls": result.stats.get("planner_calls"),
+        "planner_calls": stats.get("planner_calls"),
         "windows": len(result.windows),
+        # the deepest window assigned and the deepest whose motion was planned (1-based; 0: none)
+        "deepest_branch": reached["branch"] + 1,
+        "deepest_motion": reached["motion"] + 1,
+        "time_by_phase_s": stats.get("time_by_phase_s"),
+        "trees_built": stats.get("trees_built"),
+        "nodes_pruned": stats.get("nodes_pruned"),
+        "restarts": stats.get("restarts"),
+        "p2p_failed": stats.get("p2p_failed"),
     }
     if result.plan is None:
         lines = result.report.lines() if result.report else []

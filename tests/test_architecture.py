@@ -36,6 +36,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
         "parallel",
         "solution",
         "search",
+        "backjump",
         "search_setup",
         "search_result",
         "api",

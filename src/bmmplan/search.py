@@ -3,9 +3,11 @@
 Layer 1 is one assignment tree per temporal window; layer 2 plans the motion of
 a complete assignment window by window. ``SelectNextTree`` is the loop of
 :meth:`TwoLayerSearch.run`: a branch found in window i moves on to window i+1;
-an exhausted tree backs up to window i-1 and prunes that window's branch (when
-the first window's tree is exhausted and a sampled check pruned something, the
-search restarts from it with fresh samples, see ``SearchSettings.restarts``); a
+an exhausted tree backs up to the latest earlier window that can change that
+(:mod:`bmmplan.backjump`; window i-1 without it) and prunes that window's branch
+(when no window can, or the first window's tree is exhausted, and a sampled check
+pruned something, the search restarts with fresh samples, see
+``SearchSettings.restarts``); a
 motion failure in window i goes back to window i's tree and prunes the node
 whose motion failed (every branch through it would meet the same motion), then
 takes the next branch, rebuilding only the later windows' trees, whose start
@@ -25,13 +27,14 @@ import logging
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from bmmplan.assignment.heuristics import task_rule
 from bmmplan.assignment.node import Node, PruneReason, Rule
 from bmmplan.assignment.tree import AssignmentTree, BranchStatus, found_when_checked
+from bmmplan.backjump import WindowLinks
 from bmmplan.errors import BmmplanError
 from bmmplan.motion.bound import PlanBound, lower_bound
 from bmmplan.motion.segments import FailureKind, MotionFailure
@@ -80,6 +83,8 @@ class _Loop:
         improve_until: ``time.perf_counter()`` value at which the improvement stops.
         best_trees: the trees the best plan's branches came from.
         status: how the search ends, when it does.
+        conflicts: for each window, the earlier windows that can change the outcome of
+            the later windows whose failures led back to it (:mod:`bmmplan.backjump`).
     """
 
     t0: float
@@ -100,17 +105,21 @@ class _Loop:
     improve_until: float = math.inf
     best_trees: tuple[AssignmentTree, ...] = ()
     status: SearchStatus = SearchStatus.INFEASIBLE
+    conflicts: list[set[int]] = field(default_factory=list)
 
     @staticmethod
     def start(n: int, time_limit: float) -> _Loop:
         """Nothing built yet for ``n`` windows; the clocks start now."""
         t0 = time.perf_counter()
-        return _Loop(t0, time.process_time(), t0 + time_limit, [None] * n, [None] * n)
+        loop = _Loop(t0, time.process_time(), t0 + time_limit, [None] * n, [None] * n)
+        loop.conflicts = [set() for _ in range(n)]
+        return loop
 
     def clear_from(self, j: int) -> None:
-        """Forget the trees and branches of windows j and later (their start changes)."""
+        """Forget the trees, branches and conflicts of windows j and later (their start changes)."""
         for k in range(j, len(self.trees)):
             self.trees[k], self.leaves[k] = None, None
+            self.conflicts[k] = set()
 
 
 @dataclass(frozen=True)
@@ -148,6 +157,8 @@ class TwoLayerSearch:
         self._last_failure = ""
         self._window_cache: dict[bytes, WindowPlan] = {}
         self.findings = precheck(problem, robot)
+        near = WindowLinks.default_near(robot)
+        self.links = WindowLinks(problem, self.windows, near) if self.settings.backjump else None
 
     def run(self) -> SearchResult:
         """Search until a plan is found and improved, the trees are exhausted or time runs out."""
@@ -202,22 +213,37 @@ class TwoLayerSearch:
         return tree
 
     def _back_up(self, loop: _Loop) -> bool:
-        """The current window's tree is exhausted: back up one window, or restart; False when done."""
+        """The current window's tree is exhausted: back up to the latest window that can change
+        that (:mod:`bmmplan.backjump`; without backjumping, the one before), or restart; False
+        when done."""
         i = loop.window
-        if i == 0:
+        conflicts = self._conflicts(loop, i)
+        j = max(conflicts, default=-1)
+        if j < 0:
             if not self._restart(loop.round_start):
                 return False
             loop.round_start = len(self.parts.trees_built)
             loop.clear_from(0)
+            loop.window = 0
             return True
-        loop.clear_from(i)
-        loop.window = i - 1
-        prev, prev_tree = loop.leaves[i - 1], loop.trees[i - 1]
+        loop.clear_from(j + 1)
+        loop.conflicts[j] |= conflicts - {j}
+        loop.window = j
+        prev, prev_tree = loop.leaves[j], loop.trees[j]
         assert prev is not None and prev_tree is not None
-        prev_tree.prune_branch(
-            prev, PruneReason(Rule.MOTION, f"window {i + 1} has no feasible branch after it")
-        )
+        why = f"window {i + 1} has no feasible branch after it"
+        if j < i - 1:
+            skipped = f"window {j + 2}" if j == i - 2 else f"windows {j + 2}-{i}"
+            why += f" ({skipped} cannot change that)"
+        prev_tree.prune_branch(prev, PruneReason(Rule.MOTION, why))
         return True
+
+    def _conflicts(self, loop: _Loop, i: int) -> set[int]:
+        """The earlier windows that can change the outcome of window i's exhausted tree."""
+        tree = loop.trees[i]
+        if self.links is None or tree is None:
+            return {i - 1} if i > 0 else set()
+        return self.links.conflicts(i, tree.start) | loop.conflicts[i]
 
     def _try_assignment(self, loop: _Loop) -> bool:
         """Plan a complete assignment's motion; False when the search ends."""
@@ -308,6 +334,8 @@ class TwoLayerSearch:
         tree.prune_branch(node, PruneReason(Rule.MOTION, failure.message))
         loop.clear_from(j + 1)
         loop.window = j
+        if j > 0:  # its first transit starts where the window before left the robot
+            loop.conflicts[j].add(j - 1)
 
     def _result(self, loop: _Loop, elapsed: float) -> SearchResult:
         parts = self.parts

@@ -116,6 +116,9 @@ class SearchSettings:
             window with fresh samples, at most this many times: a node holds one
             IK sample, and an unlucky one early on can leave later windows without
             a branch.
+        backjump: when a window's tree is exhausted, back up to the latest earlier
+            window that can change that (:mod:`bmmplan.backjump`), past windows of
+            unrelated work; False: to the window before.
     """
 
     mode: Mode = Mode.FULL
@@ -131,6 +134,7 @@ class SearchSettings:
     capability: CapabilitySettings | None = None
     closed_form_samples: int = 16
     restarts: int = 4
+    backjump: bool = True
 
 
 AUTO_IMPROVE_FACTOR = 2.0  # the default budget: twice the first plan's search time,

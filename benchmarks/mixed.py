@@ -63,6 +63,7 @@ def run_one(robot: Robot, tasks: int, seed: int, limit: float, counts: bool = Fa
         "nodes_pruned": stats.get("nodes_pruned"),
         "restarts": stats.get("restarts"),
         "p2p_failed": stats.get("p2p_failed"),
+        "p2p_widened": stats.get("p2p_widened"),
     }
     if result.plan is None:
         lines = result.report.lines() if result.report else []

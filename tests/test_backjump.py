@@ -15,7 +15,7 @@ from bmmplan.problem.model import Problem
 from bmmplan.problem.windows import temporal_windows
 from bmmplan.robot.robot import Robot
 from bmmplan.search import TwoLayerSearch
-from bmmplan.search_result import SearchStatus
+from bmmplan.search_result import SearchResult, SearchStatus
 from bmmplan.search_setup import SearchSettings
 
 
@@ -42,12 +42,14 @@ def test_windows_link_by_object_relation_and_place_not_by_precedence(robot: Robo
     assert WindowLinks(problem, windows, 0.0).links(2) == frozenset()
 
 
-def _run(problem: Problem, robot: Robot, backjump: bool) -> tuple[SearchStatus, list[AssignmentTree]]:
-    """The search with every check of the last window's task failing (as a sampled IK
-    would): how it ended, and every tree it built, in order."""
-    settings = SearchSettings(seed=0, time_limit=1800.0, restarts=0, backjump=backjump)
+def _run(
+    problem: Problem, robot: Robot, backjump: bool, failing: int = -1, restarts: int = 0
+) -> tuple[SearchResult, list[AssignmentTree]]:
+    """The search with every check of window ``failing``'s task failing (as a sampled IK
+    would): its result, and every tree it built, in order."""
+    settings = SearchSettings(seed=0, time_limit=1800.0, restarts=restarts, backjump=backjump)
     search = TwoLayerSearch(problem, robot, settings)
-    last = search.windows[-1].tasks[0]
+    last = search.windows[failing].tasks[0]
     spatial = search.parts.tree_spatial
     assert spatial is not None
     real = spatial.check
@@ -58,7 +60,15 @@ def _run(problem: Problem, robot: Robot, backjump: bool) -> tuple[SearchStatus, 
         return real(task, agent_set, state, deadline)
 
     spatial.check = check  # type: ignore[method-assign]
-    return search.run().status, search.parts.trees_built
+    return search.run(), search.parts.trees_built
+
+
+def _built(trees: list[AssignmentTree], k: int) -> int:
+    return sum(t.window.index == k for t in trees)
+
+
+def _branches(trees: list[AssignmentTree], k: int) -> int:
+    return sum(t.stats.branches for t in trees if t.window.index == k)
 
 
 def test_an_exhausted_window_skips_the_unrelated_window_before_it(robot: Robot) -> None:
@@ -67,17 +77,11 @@ def test_an_exhausted_window_skips_the_unrelated_window_before_it(robot: Robot) 
     window to the first straight away, so it builds the middle and last windows' trees once
     per branch of the first, says so in the pruned nodes, and ends the same way."""
     problem = _near_far_near()
-    status, chrono = _run(problem, robot, backjump=False)
-    assert status is SearchStatus.INFEASIBLE
-    status, jump = _run(problem, robot, backjump=True)
-    assert status is SearchStatus.INFEASIBLE
-
-    def built(trees: list[AssignmentTree], k: int) -> int:
-        return sum(t.window.index == k for t in trees)
-
-    def branches(trees: list[AssignmentTree], k: int) -> int:
-        return sum(t.stats.branches for t in trees if t.window.index == k)
-
+    result, chrono = _run(problem, robot, backjump=False)
+    assert result.status is SearchStatus.INFEASIBLE
+    result, jump = _run(problem, robot, backjump=True)
+    assert result.status is SearchStatus.INFEASIBLE
+    built, branches = _built, _branches
     assert built(jump, 0) == 1 and branches(jump, 0) >= 2
     assert built(jump, 1) == built(jump, 2) == branches(jump, 0)
     assert branches(chrono, 0) == branches(jump, 0)
@@ -86,3 +90,16 @@ def test_an_exhausted_window_skips_the_unrelated_window_before_it(robot: Robot) 
     skips = [d for d in reasons if "cannot change that" in d]
     assert len(skips) == branches(jump, 0)
     assert all(d == "window 3 has no feasible branch after it (window 2 cannot change that)" for d in skips)
+
+
+def test_a_window_nothing_earlier_can_change_draws_fresh_samples_then_backs_up(robot: Robot) -> None:
+    """The middle window (another cell, linked to nothing before it) exhausted: its tree is
+    built again from the same start with fresh samples while restarts are left, then the
+    search backs up to the window before, as without backjumping, until that is exhausted."""
+    result, trees = _run(_near_far_near(), robot, backjump=True, failing=1, restarts=2)
+    assert result.status is SearchStatus.INFEASIBLE and result.stats["restarts"] == 2
+    assert _built(trees, 0) == 1 and _branches(trees, 0) >= 2
+    assert [t.window.index for t in trees[:4]] == [0, 1, 1, 1]  # two draws again, then back up
+    assert trees[1].start is trees[2].start is trees[3].start
+    assert _built(trees, 1) == 2 + _branches(trees, 0)
+    assert _built(trees, 2) == 0

@@ -22,8 +22,10 @@ change the outcome (conflict-directed backjumping), one of:
 - a window that a later window, whose failures led back here, could be changed
   by (its conflicts are passed on).
 
-With none left, nothing earlier changes the outcome: the round ends (the search
-restarts with fresh samples, or stops). What this leaves out: a set with the base
+With none left, nothing earlier changes the outcome: the window's tree is built
+again from the same start with fresh samples (one of ``SearchSettings.restarts``)
+when a sampled check pruned in it; with no restart left, the search backs up to the
+window before, as without backjumping. What this leaves out: a set with the base
 solves its IK from where the robot stands, so a window far away changes that
 solve's seed, not its answer; the restarts draw fresh samples for that.
 """

@@ -5,9 +5,9 @@ a complete assignment window by window. ``SelectNextTree`` is the loop of
 :meth:`TwoLayerSearch.run`: a branch found in window i moves on to window i+1;
 an exhausted tree backs up to the latest earlier window that can change that
 (:mod:`bmmplan.backjump`; window i-1 without it) and prunes that window's branch
-(when no window can, or the first window's tree is exhausted, and a sampled check
-pruned something, the search restarts with fresh samples, see
-``SearchSettings.restarts``); a
+(when a sampled check pruned something, the search draws fresh samples, see
+``SearchSettings.restarts``: when no window can change the outcome, for that
+window's tree alone; when the first window's tree is exhausted, from it); a
 motion failure in window i goes back to window i's tree and prunes the node
 whose motion failed (every branch through it would meet the same motion), then
 takes the next branch, rebuilding only the later windows' trees, whose start
@@ -219,6 +219,10 @@ class TwoLayerSearch:
         i = loop.window
         conflicts = self._conflicts(loop, i)
         j = max(conflicts, default=-1)
+        if j < 0 < i:
+            if self._resample(loop, i):
+                return True
+            j = i - 1  # no fresh samples left to draw: back up as without backjumping
         if j < 0:
             if not self._restart(loop.round_start):
                 return False
@@ -236,6 +240,22 @@ class TwoLayerSearch:
             skipped = f"window {j + 2}" if j == i - 2 else f"windows {j + 2}-{i}"
             why += f" ({skipped} cannot change that)"
         prev_tree.prune_branch(prev, PruneReason(Rule.MOTION, why))
+        return True
+
+    def _resample(self, loop: _Loop, i: int) -> bool:
+        """Build window i's exhausted tree again from the same start, with fresh samples (one
+        of ``SearchSettings.restarts``), when a sampled check pruned in it: nothing earlier
+        can change its outcome, a new draw may. False when no restart is left or none would help."""
+        tree = loop.trees[i]
+        if self.restarts >= self.settings.restarts or tree is None:
+            return False
+        if not SAMPLED_RULES & tree.stats.pruned.keys():
+            return False
+        self.restarts += 1
+        logger.info(
+            "window %d's tree is exhausted: restart %d with fresh samples there", i + 1, self.restarts
+        )
+        loop.clear_from(i)
         return True
 
     def _conflicts(self, loop: _Loop, i: int) -> set[int]:

@@ -152,6 +152,8 @@ def collect_stats(parts: Components, elapsed: float) -> dict[str, Any]:
         "planner_calls": m.p2p_calls + sp.follow_calls,
         "p2p_calls": m.p2p_calls,
         "p2p_failed": m.p2p_failed,
+        "p2p_lifted": m.p2p_retreats,
+        "p2p_widened": m.p2p_widened,
         "constrained_calls": sp.follow_calls,
         "constrained_failed": sp.outcomes.get("constrained", 0),
         "ik_calls": sp.closed_form_calls + sp.numeric_calls,

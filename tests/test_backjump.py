@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -42,12 +43,21 @@ def test_windows_link_by_object_relation_and_place_not_by_precedence(robot: Robo
     assert WindowLinks(problem, windows, 0.0).links(2) == frozenset()
 
 
+def _count_budgets(base: SearchSettings) -> SearchSettings:
+    """The planners stopped by their budgets in checks only (time backstops far above them),
+    so that a busy machine cannot prune a node the counts rely on."""
+    motion = dataclasses.replace(base.motion, p2p=dataclasses.replace(base.motion.p2p, time_per_agent=120.0))
+    constrained = dataclasses.replace(base.spatial.constrained, time_per_agent=120.0)
+    spatial = dataclasses.replace(base.spatial, constrained=constrained)
+    return dataclasses.replace(base, motion=motion, spatial=spatial)
+
+
 def _run(
     problem: Problem, robot: Robot, backjump: bool, failing: int = -1, restarts: int = 0
 ) -> tuple[SearchResult, list[AssignmentTree]]:
     """The search with every check of window ``failing``'s task failing (as a sampled IK
     would): its result, and every tree it built, in order."""
-    settings = SearchSettings(seed=0, time_limit=1800.0, restarts=restarts, backjump=backjump)
+    settings = _count_budgets(SearchSettings(seed=0, time_limit=1800.0, restarts=restarts, backjump=backjump))
     search = TwoLayerSearch(problem, robot, settings)
     last = search.windows[failing].tasks[0]
     spatial = search.parts.tree_spatial

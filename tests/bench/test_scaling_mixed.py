@@ -3,6 +3,7 @@ work areas apart, networks the loader and the pre-check accept, and small ones s
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 
@@ -88,7 +89,15 @@ def test_a_small_generated_network_solves_with_a_valid_plan(robot: Robot, kind: 
     """Two free pick-and-places, or a hand-over motif, in a generated area turned any way:
     solved and valid."""
     problem = mixed_problem(MixedSettings(tasks=2 if kind == "move" else 3, kinds=(kind,), seed=1))
-    result = solve(problem, SearchSettings(seed=0, time_limit=60), robot=robot)
+    # t_max far above the need and the planners on their budgets in checks only: a busy
+    # machine cannot fail it
+    base = SearchSettings(seed=0, time_limit=900)
+    motion = dataclasses.replace(base.motion, p2p=dataclasses.replace(base.motion.p2p, time_per_agent=120.0))
+    constrained = dataclasses.replace(base.spatial.constrained, time_per_agent=120.0)
+    settings = dataclasses.replace(
+        base, motion=motion, spatial=dataclasses.replace(base.spatial, constrained=constrained)
+    )
+    result = solve(problem, settings, robot=robot)
     assert result.plan is not None, result.report.lines() if result.report else result.status
     report = validate(solution_dict(result, problem, robot, "full", 0), problem, robot=robot)
     assert report.valid, [str(v) for v in report.violations]

@@ -82,9 +82,14 @@ def test_a_paper_grade_scenario_solves_with_a_valid_plan(name: str, robot: Robot
     assert report.valid, [str(v) for v in report.violations]
 
 
-def _deterministic(seed: int, mode: Mode = Mode.FULL) -> SearchSettings:
-    """A search whose point-to-point budget is its collision checks, not a busy machine's clock."""
+def _deterministic(
+    seed: int, mode: Mode = Mode.FULL, wider: tuple[float, ...] | None = None
+) -> SearchSettings:
+    """A search whose point-to-point budget is its collision checks, not a busy machine's clock
+    (``wider``: the base margins of a transit's further tries, else the default's)."""
     motion = MotionSettings()
+    if wider is not None:
+        motion = replace(motion, wider_base_margins=wider)
     return SearchSettings(
         mode=mode,
         seed=seed,
@@ -114,10 +119,11 @@ def test_a_real_motion_failure_is_recovered_from(robot: Robot) -> None:
     search marks that node failed and goes on to a valid plan. The arm that picked the board
     must hold it, so window 2 has no other branch: the search backs up to window 1, whose new
     branch is planned again (no cached window applies; the caching itself is tested with an
-    injected failure in tests/test_ablation.py)."""
+    injected failure in tests/test_ablation.py). The base's box stays 1 m round a transit's
+    ends, as when the case was found: the 3 m box of a further try finds that carry."""
     name, seed = MOTION_FAILURE_CASE
     problem = load_problem(scenario_path(name))
-    search = TwoLayerSearch(problem, robot, _deterministic(seed))
+    search = TwoLayerSearch(problem, robot, _deterministic(seed, wider=()))
     outcomes = _windows_planned(search, problem)
     result = search.run()
     assert result.plan is not None

@@ -53,7 +53,8 @@ class Transit:
 
     Attributes:
         result: the planner's result (the last try's when every try failed).
-        checker: the checker the path was planned in (to time and check it in the same world).
+        checker: the checker the path was planned in (to time and check it in the same world;
+            the cache of checkers owns it: a caller keeps the margin, not the checker).
         lifted: the path is the lifted-ends retry's.
         margin: the base margin of the box the result came from [m].
         cut: the search's deadline cut a try short (the result must not be cached).
@@ -85,7 +86,7 @@ def plan_transit(
         margins += [m for m in settings.wider_margins if m > settings.p2p.base_margin]
     out: Transit | None = None
     for k, margin in enumerate(margins):
-        near = _cropped(robot, checkers, checker, q_start, q_goal, agents, margin, settings.self_clearance)
+        near = cropped(robot, checkers, checker, q_start, q_goal, agents, margin, settings)
         p2p, cut = _within(settings.p2p, deadline, len(agents.agents))
         p2p = dataclasses.replace(p2p, base_margin=margin)
         result, lifted = plan_p2p_or_lifted(
@@ -114,7 +115,7 @@ def _within(p2p: P2PSettings, deadline: float, n_agents: int) -> tuple[P2PSettin
     return dataclasses.replace(p2p, time_per_agent=max(left, 1e-3) / n_agents), True
 
 
-def _cropped(
+def cropped(
     robot: Robot,
     checkers: CheckerCache,
     checker: CollisionChecker,
@@ -122,13 +123,14 @@ def _cropped(
     q_goal: FloatArray,
     agents: AgentSet,
     margin: float,
-    self_clearance: float,
+    settings: TransitSettings,
 ) -> CollisionChecker:
-    """``checker`` with only the obstacles within reach of the base's box, and the agents
-    kept ``self_clearance`` apart where the ends are."""
+    """``checker`` with only the obstacles within reach of the base's box ``margin`` [m] round
+    the ends (from ``checkers``, which owns it), the agents kept ``settings.self_clearance``
+    apart where the ends are."""
     near = checkers.near(checker, *base_box(robot, q_start, q_goal, agents, margin))
-    if self_clearance > 0.0:
-        apart = checkers.strict(near, self_clearance)
+    if settings.self_clearance > 0.0:
+        apart = checkers.strict(near, settings.self_clearance)
         if apart.is_valid(np.asarray(q_start)) and apart.is_valid(np.asarray(q_goal)):
             near = apart
     return near

@@ -30,8 +30,8 @@ from bmmplan.motion.lifted import LiftedEnds
 from bmmplan.motion.p2p import P2PSettings
 from bmmplan.motion.segments import FailureKind, MotionFailure, Segment, SegmentKind, WindowPlan
 from bmmplan.motion.timing import TimingMethod, TimingSettings, time_parameterize
-from bmmplan.motion.transit import Transit, TransitSettings, plan_transit
-from bmmplan.paths.result import Trajectory, invalid_step, thinned
+from bmmplan.motion.transit import TransitSettings, cropped, plan_transit
+from bmmplan.paths.result import MotionResult, Trajectory, invalid_step, thinned
 from bmmplan.problem.model import Problem
 from bmmplan.robot.agents import AgentSet
 from bmmplan.robot.checker_cache import CheckerCache
@@ -180,7 +180,7 @@ class WindowPlanner:
         self.rng = rng
         self.keyframes_while_planning = keyframes_while_planning
         self.stats = MotionStats()
-        self._p2p_cache: dict[bytes, Transit] = {}
+        self._p2p_cache: dict[bytes, tuple[MotionResult, float]] = {}
         self._timing_cache: dict[bytes, Trajectory] = {}
         self._deadline = float("inf")
 
@@ -322,7 +322,10 @@ class WindowPlanner:
         cached = self._p2p_cache.get(key) if self.settings.cache else None
         if cached is not None:
             self.stats.cache_hits += 1
-            transit = cached
+            result, margin = cached
+            near = cropped(
+                self.robot, self.checkers, checker, q_start, q_goal, agents, margin, self.settings.transit
+            )
         else:
             t0 = time.perf_counter()
             seed = int(self.rng.integers(1, 2**31 - 1))
@@ -347,15 +350,15 @@ class WindowPlanner:
                 self.stats.p2p_failed += 1
             if transit.cut:  # cut short: not cached
                 return MotionFailure(FailureKind.DEADLINE, step.task, "the search's time limit was reached")
-            if self.settings.cache:
-                self._p2p_cache[key] = transit
-        result = transit.result
+            if self.settings.cache:  # the result and its box, not the checker (the cache owns those)
+                self._p2p_cache[key] = (result, transit.margin)
+            near = transit.checker
         if not result.ok:
             message = (
                 f"{kind.value} of {step.task} with {agents.name}: {result.status.value} {result.message}"
             )
             return MotionFailure(FailureKind.PATH, step.task, message.strip())
-        return self._timed(step, result.path, state, kind, result.planner, transit.checker, agents)
+        return self._timed(step, result.path, state, kind, result.planner, near, agents)
 
     def _timed(
         self,

@@ -88,10 +88,15 @@ def test_a_paper_grade_scenario_solves_with_a_valid_plan(name: str, robot: Robot
     assert report.valid, [str(v) for v in report.violations]
 
 
-def _deterministic(seed: int, mode: Mode = Mode.FULL, checks: int | None = None) -> SearchSettings:
+def _deterministic(
+    seed: int, mode: Mode = Mode.FULL, checks: int | None = None, wider: tuple[float, ...] | None = None
+) -> SearchSettings:
     """A search whose point-to-point budget is its collision checks (``checks`` per agent, or
-    the default), not a busy machine's clock."""
+    the default), not a busy machine's clock (``wider``: the base margins of a transit's
+    further tries, else the default's)."""
     motion = MotionSettings()
+    if wider is not None:
+        motion = replace(motion, wider_base_margins=wider)
     p2p = replace(motion.p2p, time_per_agent=60.0, checks_per_agent=checks or motion.p2p.checks_per_agent)
     return SearchSettings(mode=mode, seed=seed, time_limit=600, motion=replace(motion, p2p=p2p))
 
@@ -117,10 +122,11 @@ def test_a_real_motion_failure_is_recovered_from(robot: Robot) -> None:
     search marks that node failed and goes on to a valid plan. The arm that picked the board
     must hold it, so window 2 has no other branch: the search backs up to window 1, whose new
     branch is planned again (no cached window applies; caching after a real failure is the
-    task3 test below). The transits get 1,500 collision checks per agent."""
+    task3 test below). The transits get 1,500 collision checks per agent and the base's box
+    stays 1 m round their ends (the 3 m box of a further try finds that carry)."""
     name, seed, checks = REAL_FAILURE
     problem = load_problem(scenario_path(name))
-    search = TwoLayerSearch(problem, robot, _deterministic(seed, checks=checks))
+    search = TwoLayerSearch(problem, robot, _deterministic(seed, checks=checks, wider=()))
     outcomes = _windows_planned(search, problem)
     result = search.run()
     assert result.plan is not None

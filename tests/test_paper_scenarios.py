@@ -35,8 +35,8 @@ MOTION_FAILURE_CASE = ("fig1_attach_board", 5)
 # per agent every window of seeds 0-28 plans at once (the base's limits in its own frame)
 REAL_FAILURE = ("fig1_attach_board", 4, 1500)  # scenario, seed, p2p checks per agent
 # a scenario and seed whose full-mode search meets a real motion failure in a window that has
-# another branch (task3's hammer carried back beside the tool cabinet without the base)
-CACHED_FAILURE_CASE = ("task3_box_assembly", 1)
+# another branch (task3's part picked beside the tool cabinet, window 4)
+CACHED_FAILURE_CASE = ("task3_box_assembly", 3)
 REACH = 1.6  # [m] an obstacle within this of an object's pose (in the floor plane) is near the work
 
 
@@ -162,8 +162,7 @@ def test_caching_replans_only_the_window_whose_real_motion_failed(robot: Robot) 
 @pytest.mark.slow
 def test_full_mode_replans_only_the_window_whose_real_motion_failed(robot: Robot) -> None:
     """Full mode, nothing injected: an assignment passes the spatial checks and its motion fails
-    (task3_box_assembly seed 1: the hammer carried back to its place beside the tool cabinet
-    without the base); the search plans that same window again with its next branch, and every
+    (task3_box_assembly seed 3: picking the part, window 4, beside the tool cabinet); the search plans that same window again with its next branch, and every
     window before it comes from the cache, planned once only."""
     name, seed = CACHED_FAILURE_CASE
     problem = load_problem(scenario_path(name))

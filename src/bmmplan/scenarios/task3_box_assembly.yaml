@@ -22,9 +22,11 @@ description: >-
   the bench and its own body: such an assignment passes the spatial checks
   (both ends are within reach, the straight moves at each are free) and can
   fail in motion; the search then plans that window again with the base, and
-  the windows before it come from the cache (seeds 1, 3 and 5: the hammer's carry
-  from the strike back to its place, without the base, finds no path within
-  the planner's budget; with the base it does). The part can only be reached
+  the windows before it come from the cache (seed 3: picking the part, window
+  4, fails in motion once and is planned again, windows 0-3 from the cache;
+  which seeds fail where moves with the planner's details: before the base's
+  limits were taken in its own frame, seeds 1, 3 and 5 failed on the hammer's
+  carry back to its place without the base). The part can only be reached
   from above, past the crate's walls, and lies beside the hammer and the lid
   on a crowded bench.
 robot: bmm17
